@@ -1,0 +1,147 @@
+"""Figures: maps, MAKLINK graphs, paths, convergence and trajectories.
+
+This module imports matplotlib (Agg backend) but not Drake, so the planning CLI
+stays quick to start. Axes are in metres; every figure is saved atomically.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from shapely.geometry import Polygon  # noqa: E402
+
+from planning.io import atomic_write  # noqa: E402
+from planning.maklink import MaklinkGraph  # noqa: E402
+from planning.maps import ConfigurationSpace, MapSpec  # noqa: E402
+
+PAPER_STYLE = {
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "figure.dpi": 150,
+    "savefig.dpi": 200,
+    "savefig.bbox": "tight",
+}
+plt.rcParams.update(PAPER_STYLE)
+
+PATH_STYLES = {
+    "dijkstra": dict(color="tab:orange", linestyle="--", linewidth=1.4),
+    "aco": dict(color="tab:blue", linestyle="-", linewidth=1.4),
+    "improved-aco": dict(color="tab:red", linestyle="-", linewidth=1.8),
+    "visibility": dict(color="black", linestyle=":", linewidth=1.4),
+}
+
+
+def new_map_axes(spec: MapSpec, size: float = 4.2):
+    """A figure with one square axes framed on the map bounds (metres)."""
+    fig, ax = plt.subplots(figsize=(size, size))
+    x_min, y_min, x_max, y_max = spec.bounds
+    ax.set_xlim(x_min, x_max)
+    ax.set_ylim(y_min, y_max)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    return fig, ax
+
+
+def draw_map(ax, spec: MapSpec, cspace: ConfigurationSpace | None = None) -> None:
+    """Obstacles (grey), inflated obstacles (outline), start S and goal T."""
+    if cspace is not None and spec.robot_radius > 0:
+        for poly in cspace.obstacles:
+            x, y = poly.exterior.xy
+            ax.fill(x, y, facecolor="0.9", edgecolor="0.55", linewidth=0.6, linestyle="--")
+    for vertices in spec.obstacles:
+        x, y = Polygon(vertices).exterior.xy
+        ax.fill(x, y, facecolor="0.55", edgecolor="0.2", linewidth=0.8)
+    x_min, y_min, x_max, y_max = spec.bounds
+    ax.plot([x_min, x_max, x_max, x_min, x_min], [y_min, y_min, y_max, y_max, y_min], "k-", lw=1)
+    ax.plot(*spec.start, marker="o", color="tab:green", markersize=6, zorder=5)
+    ax.plot(*spec.goal, marker="*", color="tab:purple", markersize=10, zorder=5)
+    ax.annotate("S", spec.start, xytext=(4, 4), textcoords="offset points")
+    ax.annotate("T", spec.goal, xytext=(4, 4), textcoords="offset points")
+
+
+def draw_maklink(ax, graph: MaklinkGraph, network: bool = True, labels: bool = True) -> None:
+    """Free links (dashed, labelled V1..Vn) and the network graph (thin lines)."""
+    for k, link in enumerate(graph.links):
+        ax.plot(*zip(link.p0, link.p1), color="tab:cyan", linestyle="--", linewidth=0.8)
+        if labels:
+            m = link.midpoint
+            ax.annotate(f"V{k + 1}", m, fontsize=6, color="tab:blue", xytext=(2, 2),
+                        textcoords="offset points")
+    if network:
+        for a, b, _ in graph.edges():
+            p, q = graph.nodes[a], graph.nodes[b]
+            ax.plot([p[0], q[0]], [p[1], q[1]], color="0.6", linewidth=0.4, zorder=1)
+        ax.plot(graph.nodes[:-2, 0], graph.nodes[:-2, 1], "o", color="tab:blue", markersize=2.5)
+
+
+def draw_path(ax, path: np.ndarray, label: str, style: dict | None = None) -> None:
+    """A polyline of points from start to goal."""
+    path = np.asarray(path)
+    ax.plot(path[:, 0], path[:, 1], label=label, **(style or {}), zorder=4)
+
+
+def save_figure(fig, path: str | Path) -> Path:
+    """Save a figure atomically (format from the file name) and close it."""
+    suffix = Path(path).suffix.lstrip(".") or "png"
+
+    def write(tmp: str) -> None:
+        fig.savefig(tmp, format=suffix)
+
+    try:
+        return atomic_write(path, write)
+    finally:
+        plt.close(fig)
+
+
+def convergence_figure(
+    histories: dict[str, np.ndarray], optimum: float | None, title: str
+):
+    """Best-so-far length against iteration: the median and a 10-90 % band per optimiser.
+
+    Args:
+        histories: optimiser name -> (seeds x iterations) best-so-far lengths [m].
+        optimum: the exact shortest length [m], drawn as a line, or None.
+        title: the axes title.
+    """
+    fig, ax = plt.subplots(figsize=(5.0, 3.2))
+    for name, h in histories.items():
+        h = np.asarray(h)
+        it = np.arange(1, h.shape[1] + 1)
+        style = PATH_STYLES.get(name, {})
+        ax.plot(it, np.mean(h, axis=0), color=style.get("color"), label=f"{name} (mean)")
+        ax.fill_between(it, np.percentile(h, 10, axis=0), np.percentile(h, 90, axis=0),
+                        color=style.get("color"), alpha=0.2, linewidth=0,
+                        label=f"{name} (10-90 %)")
+    if optimum is not None:
+        ax.axhline(optimum, color="black", linestyle=":", linewidth=1, label="exact optimum")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("best-so-far length [m]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def plan_figure(spec: MapSpec, graph: MaklinkGraph | None, cspace: ConfigurationSpace | None,
+                paths: Sequence[tuple[str, np.ndarray]], title: str = ""):
+    """The map, its MAKLINK links and network graph, and the given paths (paper Figs. 2-4)."""
+    fig, ax = new_map_axes(spec)
+    draw_map(ax, spec, cspace)
+    if graph is not None:
+        draw_maklink(ax, graph)
+    for name, path in paths:
+        draw_path(ax, path, name, PATH_STYLES.get(name))
+    if paths:
+        ax.legend(loc="lower right")
+    if title:
+        ax.set_title(title)
+    return fig

@@ -1,0 +1,35 @@
+"""Command-line helpers shared by the scripts: one-line errors and exit code 2.
+
+Bad input (a ``ValueError``, which every error of ours is, or a bad flag) exits 2
+with a single line on stderr; nothing else is caught, so real bugs still show a
+traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Callable, NoReturn, Sequence
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """An ``argparse.ArgumentParser`` whose errors are one line on stderr, exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        fail(f"{self.prog}: {message}")
+
+
+def fail(message: str) -> NoReturn:
+    """Print one line to stderr and exit 2."""
+    line = " ".join(str(message).split())
+    print(f"error: {line}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> NoReturn:
+    """Run ``main(argv)``; a ValueError becomes a one-line error and exit code 2."""
+    try:
+        code = main(argv)
+    except ValueError as e:
+        fail(str(e))
+    raise SystemExit(code or 0)

@@ -1,0 +1,340 @@
+"""Polygon maps: the YAML map file, its validation, and the configuration space.
+
+The map file is a contract (YAML, all lengths in metres)::
+
+    bounds: [x_min, y_min, x_max, y_max]
+    obstacles:                 # simple polygons, vertices in order, either orientation
+      - [[x, y], [x, y], [x, y]]
+    start: [x, y]
+    goal: [x, y]
+    robot_radius: 0.0          # optional, default 0: obstacles grow by it, walls shrink by it
+    free_links:                # optional: use these MAKLINK links instead of building them
+      - [[x0, y0], [x1, y1]]   # entry k is link V(k+1); Gamma runs from the first point to the second
+
+Decisions recorded here:
+- Overlapping (or touching) obstacles are *merged* into one obstacle, both as given
+  and after inflation; they are not refused.
+- A closing vertex equal to the first one is accepted and dropped.
+- Obstacles are inflated with a *mitred* buffer, its sharp corners cut square at
+  ``MITRE_LIMIT`` = 2 radii from the vertex (GEOS truncates at the limit). It
+  contains the round buffer, so a point outside the inflated obstacle is at
+  least ``robot_radius`` from the real obstacle: the disc keeps clear exactly,
+  and the polygons keep few vertices.
+- Walls shrink by the radius; inflated obstacles are clipped to the shrunken box.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+import yaml
+from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
+from shapely.ops import unary_union
+
+from planning.errors import MapError
+
+Point2 = tuple[float, float]
+
+#: Ratio of mitre length to radius past which an inflated corner is cut square.
+MITRE_LIMIT = 2.0
+#: Polygons with less area than this (m^2) are refused as degenerate.
+MIN_POLYGON_AREA = 1e-10
+
+_KNOWN_KEYS = {"bounds", "obstacles", "start", "goal", "robot_radius", "free_links"}
+
+
+@dataclasses.dataclass(frozen=True)
+class MapSpec:
+    """A validated polygon map, in metres.
+
+    Attributes:
+        bounds: (x_min, y_min, x_max, y_max) of the rectangular workspace [m].
+        obstacles: simple polygons, each a tuple of (x, y) vertices [m].
+        start: start position (x, y) [m].
+        goal: goal position (x, y) [m].
+        robot_radius: radius of the robot's disc [m]; obstacles grow by it.
+        free_links: optional given MAKLINK links ((x0, y0), (x1, y1)) [m], or None.
+    """
+
+    bounds: tuple[float, float, float, float]
+    obstacles: tuple[tuple[Point2, ...], ...]
+    start: Point2
+    goal: Point2
+    robot_radius: float = 0.0
+    free_links: tuple[tuple[Point2, Point2], ...] | None = None
+
+    def with_changes(self, **changes: Any) -> "MapSpec":
+        """Return a validated copy with some fields replaced."""
+        data = to_dict(self)
+        data.update(changes)
+        return parse_map(data)
+
+
+@dataclasses.dataclass(frozen=True)
+class ConfigurationSpace:
+    """The map as the robot's centre sees it.
+
+    Attributes:
+        map: the map it was built from.
+        workspace: the real bounds rectangle.
+        real_obstacles: the real obstacles, merged where they overlap.
+        bounds: the walls shrunk by the robot radius (x_min, y_min, x_max, y_max) [m].
+        obstacles: the obstacles inflated by the radius, merged and clipped to ``bounds``.
+        free: the free space of the robot's centre: ``bounds`` minus ``obstacles``.
+    """
+
+    map: MapSpec
+    workspace: Polygon
+    real_obstacles: tuple[Polygon, ...]
+    bounds: tuple[float, float, float, float]
+    obstacles: tuple[Polygon, ...]
+    free: Polygon | MultiPolygon
+
+    def components(self) -> list[Polygon]:
+        """The connected pieces of the free space."""
+        return _polygons_of(self.free)
+
+
+def _polygons_of(geometry) -> list[Polygon]:
+    if geometry.is_empty:
+        return []
+    if isinstance(geometry, Polygon):
+        return [geometry]
+    return [g for g in getattr(geometry, "geoms", []) if isinstance(g, Polygon) and not g.is_empty]
+
+
+# --------------------------------------------------------------------------- parsing
+
+
+def _number(value: Any, field: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise MapError(f"{field}: expected a number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise MapError(f"{field}: expected a finite number, got {value!r}")
+    return x
+
+
+def _point(value: Any, field: str) -> Point2:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise MapError(f"{field}: expected a point [x, y], got {value!r}")
+    return (_number(value[0], f"{field}[0]"), _number(value[1], f"{field}[1]"))
+
+
+def _polygon(value: Any, field: str) -> tuple[Point2, ...]:
+    if not isinstance(value, (list, tuple)):
+        raise MapError(f"{field}: expected a list of [x, y] vertices, got {value!r}")
+    vertices = [_point(v, f"{field}[{k}]") for k, v in enumerate(value)]
+    if len(vertices) >= 2 and vertices[0] == vertices[-1]:
+        vertices.pop()
+    if len(vertices) < 3:
+        raise MapError(f"{field}: a polygon needs at least 3 distinct vertices, got {len(vertices)}")
+    polygon = Polygon(vertices)
+    spread = np.asarray(vertices) - np.mean(vertices, axis=0)
+    if np.linalg.svd(spread, compute_uv=False)[-1] < 1e-9:  # all vertices on one line
+        raise MapError(f"{field}: polygon has zero area")
+    if not polygon.is_valid:
+        reason = shapely.is_valid_reason(polygon)
+        raise MapError(f"{field}: not a simple polygon (it crosses itself: {reason})")
+    if polygon.area < MIN_POLYGON_AREA:
+        raise MapError(f"{field}: polygon has zero area")
+    return tuple(vertices)
+
+
+def parse_map(data: Any, source: str = "map") -> MapSpec:
+    """Validate a map given as plain data (as read from YAML) and return a MapSpec.
+
+    Args:
+        data: a mapping with the map-file fields.
+        source: a name for the map used in error messages.
+
+    Raises:
+        MapError: naming the field and the problem.
+    """
+    if not isinstance(data, dict):
+        raise MapError(f"{source}: expected a mapping with bounds, obstacles, start, goal")
+    unknown = sorted(set(map(str, data)) - _KNOWN_KEYS)
+    if unknown:
+        raise MapError(f"{source}: unknown field(s) {', '.join(unknown)}")
+    for key in ("bounds", "obstacles", "start", "goal"):
+        if key not in data:
+            raise MapError(f"{source}: missing field '{key}'")
+
+    raw_bounds = data["bounds"]
+    if not isinstance(raw_bounds, (list, tuple)) or len(raw_bounds) != 4:
+        raise MapError(f"bounds: expected [x_min, y_min, x_max, y_max], got {raw_bounds!r}")
+    bounds = tuple(_number(v, f"bounds[{k}]") for k, v in enumerate(raw_bounds))
+    x_min, y_min, x_max, y_max = bounds
+    if not (x_min < x_max and y_min < y_max):
+        raise MapError(f"bounds: need x_min < x_max and y_min < y_max, got {list(bounds)}")
+    workspace = box(*bounds)
+
+    raw_obstacles = data["obstacles"]
+    if raw_obstacles is None:
+        raw_obstacles = []
+    if not isinstance(raw_obstacles, (list, tuple)):
+        raise MapError(f"obstacles: expected a list of polygons, got {raw_obstacles!r}")
+    obstacles = tuple(_polygon(p, f"obstacles[{k}]") for k, p in enumerate(raw_obstacles))
+    for k, vertices in enumerate(obstacles):
+        if not workspace.covers(Polygon(vertices)):
+            raise MapError(f"obstacles[{k}]: lies (partly) outside the bounds {list(bounds)}")
+
+    start = _point(data["start"], "start")
+    goal = _point(data["goal"], "goal")
+    for name, p in (("start", start), ("goal", goal)):
+        if not workspace.covers(Point(p)):
+            raise MapError(f"{name}: {list(p)} is outside the bounds {list(bounds)}")
+
+    radius = _number(data.get("robot_radius", 0.0) or 0.0, "robot_radius")
+    if radius < 0:
+        raise MapError(f"robot_radius: must be >= 0, got {radius}")
+    if 2 * radius >= min(x_max - x_min, y_max - y_min):
+        raise MapError(f"robot_radius: {radius} m leaves no room inside the bounds")
+
+    free_links = None
+    raw_links = data.get("free_links")
+    if raw_links is not None:
+        if not isinstance(raw_links, (list, tuple)):
+            raise MapError(f"free_links: expected a list of [[x0, y0], [x1, y1]], got {raw_links!r}")
+        links = []
+        for k, link in enumerate(raw_links):
+            if not isinstance(link, (list, tuple)) or len(link) != 2:
+                raise MapError(f"free_links[{k}]: expected [[x0, y0], [x1, y1]], got {link!r}")
+            a = _point(link[0], f"free_links[{k}][0]")
+            b = _point(link[1], f"free_links[{k}][1]")
+            if a == b:
+                raise MapError(f"free_links[{k}]: has zero length")
+            links.append((a, b))
+        free_links = tuple(links)
+
+    return MapSpec(
+        bounds=bounds,
+        obstacles=obstacles,
+        start=start,
+        goal=goal,
+        robot_radius=radius,
+        free_links=free_links,
+    )
+
+
+def load_map(path: str | Path) -> MapSpec:
+    """Read and validate a map file.
+
+    Raises:
+        MapError: when the file is missing, is not YAML, or holds a bad map.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise MapError(f"map file not found: {path}") from None
+    except OSError as e:
+        raise MapError(f"map file {path}: cannot be read ({e.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        first_line = str(e).strip().splitlines()[0]
+        raise MapError(f"map file {path}: not valid YAML ({first_line})") from None
+    return parse_map(data, source=str(path))
+
+
+def to_dict(spec: MapSpec) -> dict[str, Any]:
+    """The map as plain data in the map-file format."""
+    data: dict[str, Any] = {
+        "bounds": list(spec.bounds),
+        "obstacles": [[list(v) for v in poly] for poly in spec.obstacles],
+        "start": list(spec.start),
+        "goal": list(spec.goal),
+        "robot_radius": spec.robot_radius,
+    }
+    if spec.free_links is not None:
+        data["free_links"] = [[list(a), list(b)] for a, b in spec.free_links]
+    return data
+
+
+def dump_map(spec: MapSpec) -> str:
+    """The map as map-file YAML text."""
+    return yaml.safe_dump(to_dict(spec), default_flow_style=None, sort_keys=False)
+
+
+# --------------------------------------------------------------------- configuration space
+
+
+def build_configuration_space(spec: MapSpec) -> ConfigurationSpace:
+    """Grow the obstacles and shrink the walls by the robot radius.
+
+    Raises:
+        MapError: when the start or the goal is inside an (inflated) obstacle or
+            closer than the radius to a wall.
+    """
+    r = spec.robot_radius
+    workspace = box(*spec.bounds)
+    real_union = unary_union([Polygon(p) for p in spec.obstacles])
+    real_obstacles = tuple(_polygons_of(real_union))
+    x_min, y_min, x_max, y_max = spec.bounds
+    shrunk = (x_min + r, y_min + r, x_max - r, y_max - r)
+    shrunk_box = box(*shrunk)
+    if r > 0:
+        inflated = [
+            Polygon(p).buffer(r, join_style="mitre", mitre_limit=MITRE_LIMIT)
+            for p in spec.obstacles
+        ]
+    else:
+        inflated = [Polygon(p) for p in spec.obstacles]
+    merged = unary_union(inflated).intersection(shrunk_box) if inflated else Polygon()
+    obstacles = tuple(p for p in _polygons_of(merged) if p.area > MIN_POLYGON_AREA)
+    free = shrunk_box.difference(unary_union(obstacles)) if obstacles else shrunk_box
+    free = shapely.normalize(free)
+    for name, p in (("start", spec.start), ("goal", spec.goal)):
+        pt = Point(p)
+        if not shrunk_box.covers(pt):
+            raise MapError(
+                f"{name}: {list(p)} is closer than robot_radius={r} m to a wall"
+            )
+        if not free.covers(pt):
+            what = "an obstacle" if r == 0 else f"an obstacle inflated by robot_radius={r} m"
+            raise MapError(f"{name}: {list(p)} is inside {what}")
+    return ConfigurationSpace(
+        map=spec,
+        workspace=workspace,
+        real_obstacles=real_obstacles,
+        bounds=shrunk,
+        obstacles=obstacles,
+        free=free,
+    )
+
+
+def path_clearance(spec: MapSpec, path: np.ndarray | list) -> float:
+    """Smallest distance [m] from a polyline of robot centres to the real obstacles and walls.
+
+    The distance is measured from the centre line; subtract ``robot_radius`` for the
+    clearance of the disc. Negative values are not produced: a path through an
+    obstacle has clearance 0 (use :func:`path_collides` to detect that).
+    """
+    points = np.asarray(path, dtype=float)
+    line = LineString(points) if len(points) > 1 else Point(points[0])
+    distances = [box(*spec.bounds).exterior.distance(line)]
+    distances += [Polygon(p).distance(line) for p in spec.obstacles]
+    return float(min(distances))
+
+
+def path_collides(spec: MapSpec, path: np.ndarray | list, tolerance: float = 1e-9) -> bool:
+    """True if a polyline of robot centres leaves the workspace or enters an obstacle's interior.
+
+    Touching an obstacle boundary is allowed (the robot radius is not used here:
+    check clearance with :func:`path_clearance`). ``tolerance`` [m] absorbs rounding.
+    """
+    points = np.asarray(path, dtype=float)
+    line = LineString(points) if len(points) > 1 else Point(points[0])
+    if not box(*spec.bounds).buffer(tolerance, join_style="mitre").covers(line):
+        return True
+    for vertices in spec.obstacles:
+        core = Polygon(vertices).buffer(-tolerance, join_style="mitre")
+        if not core.is_empty and core.intersects(line):
+            return True
+    return False

@@ -1,0 +1,138 @@
+"""One entry point for every planner: ``plan(map, planner=NAME)``.
+
+Planner names (the ``--planner`` flag of ``scripts/plan.py`` and the planner
+system's ``kind``):
+
+- ``dijkstra``: MAKLINK network graph, Dijkstra over the link midpoints (paper Fig. 4).
+- ``aco``: the paper's traditional ant colony optimiser on the Dijkstra route (eqs. 7-11).
+- ``improved-aco``: the paper's improved optimiser (eqs. 12-16).
+- ``visibility``: the exact Euclidean shortest path (visibility graph).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Any
+
+import numpy as np
+
+from planning.errors import PlanningError
+from planning.graph_search import dijkstra
+from planning.maklink import MaklinkGraph, build_maklink_graph
+from planning.maps import MapSpec, build_configuration_space
+from planning.visibility import shortest_path
+
+MAKLINK_PLANNERS = ("dijkstra", "aco", "improved-aco")
+PLANNERS = ("dijkstra", "aco", "improved-aco", "visibility")
+
+
+@dataclasses.dataclass
+class PlanResult:
+    """The outcome of one planning call.
+
+    Attributes:
+        planner: the planner's name.
+        path: K x 2 points from start to goal [m].
+        length: path length [m].
+        route: 1-based numbers of the free links crossed (MAKLINK planners), else [].
+        time_s: planning time from map to path [s], without imports and file loading.
+        history: best-so-far length [m] at each iteration (ant colonies), else None.
+        iteration_best: best length of each iteration [m] (ant colonies), else None.
+        best_iteration: 1-based iteration at which the final best was first found
+            (0 when no ant beat the Dijkstra path), else None.
+        gammas: the chosen Gamma on each link of the route (MAKLINK planners), else None.
+        graph: the MAKLINK graph used (MAKLINK planners), else None.
+    """
+
+    planner: str
+    path: np.ndarray
+    length: float
+    route: list[int]
+    time_s: float
+    history: list[float] | None = None
+    iteration_best: list[float] | None = None
+    best_iteration: int | None = None
+    gammas: list[float] | None = None
+    graph: MaklinkGraph | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON object of ``scripts/plan.py --json``."""
+        data: dict[str, Any] = {
+            "planner": self.planner,
+            "length": self.length,
+            "path": [[float(x), float(y)] for x, y in self.path],
+            "route": list(self.route),
+            "time_s": self.time_s,
+        }
+        if self.history is not None:
+            data["history"] = list(self.history)
+            data["best_iteration"] = self.best_iteration
+        return data
+
+
+def dijkstra_route(graph: MaklinkGraph) -> tuple[list[int], float]:
+    """The Dijkstra route over the network graph: (0-based link indices, length [m])."""
+    order, length = dijkstra(graph.adjacency, graph.start_node, graph.goal_node)
+    return order[1:-1], length
+
+
+def plan(
+    spec: MapSpec,
+    planner: str,
+    *,
+    seed: int = 0,
+    aco_options: dict[str, Any] | None = None,
+) -> PlanResult:
+    """Plan a collision-free path on a map.
+
+    Args:
+        spec: the map.
+        planner: one of :data:`PLANNERS`.
+        seed: seeds the ant colonies (ignored by deterministic planners).
+        aco_options: overrides of :class:`planning.aco.AcoParameters` fields.
+
+    Raises:
+        PlanningError: on an unknown planner or bad options.
+        NoPathError: when no path reaches the goal.
+    """
+    if planner not in PLANNERS:
+        raise PlanningError(f"planner: unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
+    t0 = time.perf_counter()
+    cspace = build_configuration_space(spec)
+    if planner == "visibility":
+        path, length = shortest_path(cspace)
+        return PlanResult(planner, path, length, [], time.perf_counter() - t0)
+
+    graph = build_maklink_graph(cspace)
+    route, length = dijkstra_route(graph)
+    if planner == "dijkstra":
+        path = graph.nodes[[graph.start_node, *route, graph.goal_node]]
+        return PlanResult(
+            planner,
+            path,
+            length,
+            [k + 1 for k in route],
+            time.perf_counter() - t0,
+            gammas=[0.5] * len(route),
+            graph=graph,
+        )
+
+    from planning.aco import AcoParameters, optimise_route
+
+    parameters = AcoParameters.from_options(aco_options or {})
+    result = optimise_route(
+        graph, route, parameters, improved=(planner == "improved-aco"), seed=seed
+    )
+    return PlanResult(
+        planner,
+        result.path,
+        result.length,
+        [k + 1 for k in route],
+        time.perf_counter() - t0,
+        history=result.history,
+        iteration_best=result.iteration_best,
+        best_iteration=result.best_iteration,
+        gammas=result.gammas,
+        graph=graph,
+    )

@@ -1,0 +1,64 @@
+"""Plan a path on a map file.
+
+    python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco}
+        [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png]
+
+``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
+time_s, and for ant colonies history and best_iteration). Bad input exits 2 with
+one line on stderr.
+"""
+
+from __future__ import annotations
+
+import json
+
+from planning.cli import ArgumentParser, run_main
+from planning.maps import load_map
+from planning.planners import PLANNERS, plan
+
+
+def main(argv=None) -> int:
+    parser = ArgumentParser(prog="plan.py", description=__doc__.splitlines()[0])
+    parser.add_argument("map", help="map file (YAML, metres)")
+    parser.add_argument("--planner", required=True, help="one of: " + ", ".join(PLANNERS))
+    parser.add_argument("--seed", type=int, default=0, help="random seed of the ant colonies")
+    parser.add_argument("--iterations", type=int, help="ant colony iterations NC")
+    parser.add_argument("--ants", type=int, help="number of ants m")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--plot", help="write a PNG of map, links, graph and path")
+    args = parser.parse_args(argv)
+
+    spec = load_map(args.map)
+    options = {}
+    if args.iterations is not None:
+        options["iterations"] = args.iterations
+    if args.ants is not None:
+        options["ants"] = args.ants
+    result = plan(spec, args.planner, seed=args.seed, aco_options=options)
+
+    if args.plot:
+        from diagrams.plotting import plan_figure, save_figure
+        from planning.maps import build_configuration_space
+
+        cspace = result.graph.cspace if result.graph else build_configuration_space(spec)
+        title = f"{args.planner}: {result.length:.4f} m"
+        save_figure(plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title),
+                    args.plot)
+    if args.json:
+        print(json.dumps(result.to_json()))
+    else:
+        route = " -> ".join(["S", *(f"V{k}" for k in result.route), "T"]) if result.route else "-"
+        print(f"planner     {result.planner}")
+        print(f"length      {result.length:.4f} m")
+        print(f"waypoints   {len(result.path)}")
+        print(f"route       {route}")
+        print(f"time        {1000 * result.time_s:.1f} ms")
+        if result.history is not None:
+            print(f"iterations  {len(result.history)} (best first found at {result.best_iteration})")
+        if args.plot:
+            print(f"plot        {args.plot}")
+    return 0
+
+
+if __name__ == "__main__":
+    run_main(main)

@@ -1,0 +1,102 @@
+import math
+
+import pytest
+from shapely.geometry import Point, Polygon
+
+from planning.errors import MapError
+from planning.maps import (
+    build_configuration_space,
+    dump_map,
+    load_map,
+    parse_map,
+    path_clearance,
+    path_collides,
+)
+
+SQUARE = [[0.8, 0.8], [1.2, 0.8], [1.2, 1.2], [0.8, 1.2]]
+
+
+def base(**changes):
+    data = {"bounds": [0, 0, 2, 2], "obstacles": [SQUARE], "start": [0.2, 1.0], "goal": [1.8, 1.0]}
+    data.update(changes)
+    return data
+
+
+def test_reference_maps_load_in_metres(textbook_map, experiment_map):
+    assert textbook_map.bounds == (0.0, 0.0, 2.0, 2.0)
+    assert len(textbook_map.obstacles) == 4 and len(textbook_map.free_links) == 20
+    # Table I, obstacle 2, vertex A is (100, 160) cm.
+    assert experiment_map.obstacles[1][0] == (1.0, 1.6)
+    assert experiment_map.free_links is None
+
+
+def test_round_trip_through_yaml(tmp_path, textbook_map):
+    path = tmp_path / "m.yaml"
+    path.write_text(dump_map(textbook_map))
+    assert load_map(path) == textbook_map
+
+
+@pytest.mark.parametrize(
+    "changes, field",
+    [
+        ({"bounds": [0, 0, 2]}, "bounds"),
+        ({"bounds": [0, 0, -1, 2]}, "bounds"),
+        ({"obstacles": [[[0, 0], [1, 0]]]}, "obstacles[0]"),
+        ({"obstacles": [[[0.5, 0.5], [1.5, 1.5], [1.5, 0.5], [0.5, 1.5]]]}, "obstacles[0]"),
+        ({"obstacles": [[[0.5, 0.5], [1.0, 1.0], [1.5, 1.5]]]}, "obstacles[0]"),
+        ({"obstacles": [[[0.5, 0.5], [1.0, "a"], [1.5, 0.5]]]}, "obstacles[0][1][1]"),
+        ({"obstacles": [[[0.5, 0.5], [1.0], [1.5, 0.5]]]}, "obstacles[0][1]"),
+        ({"obstacles": [[[1.5, 0.5], [2.5, 0.5], [2.0, 1.0]]]}, "obstacles[0]"),
+        ({"start": [3.0, 1.0]}, "start"),
+        ({"goal": [1.0, 1.0]}, "goal"),
+        ({"robot_radius": -0.1}, "robot_radius"),
+        ({"extra": 1}, "extra"),
+        ({"free_links": [[[0, 0], [0, 0]]]}, "free_links[0]"),
+    ],
+)
+def test_bad_maps_name_the_field(changes, field):
+    with pytest.raises(MapError, match=field.replace("[", r"\[").replace("]", r"\]")):
+        build_configuration_space(parse_map(base(**changes)))
+
+
+def test_missing_field_is_named():
+    data = base()
+    del data["goal"]
+    with pytest.raises(MapError, match="missing field 'goal'"):
+        parse_map(data)
+
+
+def test_start_inside_inflated_obstacle_is_refused():
+    # (0.75, 1.0) is 0.05 m from the square: outside it, but inside it grown by 0.1 m.
+    spec = parse_map(base(start=[0.75, 1.0], robot_radius=0.1))
+    with pytest.raises(MapError, match="start.*inflated by robot_radius=0.1"):
+        build_configuration_space(spec)
+
+
+def test_inflation_is_mitred_and_walls_shrink():
+    cspace = build_configuration_space(parse_map(base(robot_radius=0.1)))
+    assert cspace.bounds == pytest.approx((0.1, 0.1, 1.9, 1.9))
+    (grown,) = cspace.obstacles
+    # A square grown with mitred corners is the square [0.7, 1.3]^2: area 0.36 m^2.
+    assert grown.area == pytest.approx(0.36)
+    assert grown.exterior.distance(Point(0.7, 0.7)) < 1e-12
+
+
+def test_overlapping_obstacles_are_merged():
+    other = [[1.0, 1.0], [1.4, 1.0], [1.4, 1.4], [1.0, 1.4]]
+    cspace = build_configuration_space(parse_map(base(obstacles=[SQUARE, other])))
+    assert len(cspace.obstacles) == 1
+    # Union of two 0.16 m^2 squares overlapping in a 0.04 m^2 square.
+    assert cspace.obstacles[0].area == pytest.approx(0.28)
+
+
+def test_clearance_and_collision_of_paths():
+    spec = parse_map(base())
+    over = [[0.2, 1.3], [1.8, 1.3]]
+    assert path_clearance(spec, over) == pytest.approx(0.1)
+    assert not path_collides(spec, over)
+    assert path_collides(spec, [[0.2, 1.0], [1.8, 1.0]])
+    # Running along an edge touches but does not enter.
+    assert not path_collides(spec, [[0.2, 1.2], [1.8, 1.2]])
+    assert path_clearance(spec, [[0.2, 1.2], [1.8, 1.2]]) == pytest.approx(0.0)
+    assert math.isclose(Polygon(SQUARE).area, 0.16)

@@ -1,0 +1,126 @@
+"""The contract of scripts/plan.py: JSON keys, and exit 2 with one line on bad input."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+TEXTBOOK = ROOT / "data" / "maps" / "textbook-map.yaml"
+GOOD = {"bounds": [0, 0, 2, 2], "obstacles": [[[0.8, 0.8], [1.2, 0.8], [1.2, 1.2], [0.8, 1.2]]],
+        "start": [0.2, 1.0], "goal": [1.8, 1.0]}
+
+
+def run(*args):
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / "plan.py"), *map(str, args)],
+                          capture_output=True, text=True, cwd=ROOT)
+
+
+def write_map(tmp_path, data, name="m.yaml"):
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data) if not isinstance(data, str) else data)
+    return path
+
+
+def test_json_keys_and_paper_route():
+    out = run(TEXTBOOK, "--planner", "dijkstra", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert set(data) == {"planner", "length", "path", "route", "time_s"}
+    assert data["route"] == [8, 7, 6, 12, 13, 11]
+    assert data["path"][0] == [0.2, 1.8] and data["path"][-1] == [1.6, 0.9]
+    assert len(data["path"]) == 8
+
+
+def test_visibility_json_has_empty_route():
+    data = json.loads(run(TEXTBOOK, "--planner", "visibility", "--json").stdout)
+    assert data["route"] == []
+    assert data["length"] == pytest.approx(2 * math.hypot(0.4, 0.2) + math.hypot(0.4, 0.4)
+                                           + math.hypot(0.2, 0.1))
+
+
+def test_plot_and_summary(tmp_path):
+    png = tmp_path / "plan.png"
+    out = run(TEXTBOOK, "--planner", "dijkstra", "--plot", png)
+    assert out.returncode == 0, out.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "S -> V8 -> V7 -> V6 -> V12 -> V13 -> V11 -> T" in out.stdout
+
+
+def walled_goal():
+    walls = [
+        [[1.0, 1.0], [1.8, 1.0], [1.8, 1.1], [1.0, 1.1]],
+        [[1.0, 1.7], [1.8, 1.7], [1.8, 1.8], [1.0, 1.8]],
+        [[1.0, 1.0], [1.1, 1.0], [1.1, 1.8], [1.0, 1.8]],
+        [[1.7, 1.0], [1.8, 1.0], [1.8, 1.8], [1.7, 1.8]],
+    ]
+    return {**GOOD, "obstacles": walls, "goal": [1.4, 1.4], "start": [0.2, 0.2]}
+
+
+BAD = {
+    "missing-file": (None, "not found"),
+    "bad-yaml": ("bounds: [0, 0, 2, 2\nobstacles: [", "not valid YAML"),
+    "missing-field": ({k: v for k, v in GOOD.items() if k != "start"}, "missing field 'start'"),
+    "ragged-vertex": ({**GOOD, "obstacles": [[[0.8, 0.8], [1.2], [1.2, 1.2]]]}, "obstacles[0][1]"),
+    "non-numeric": ({**GOOD, "obstacles": [[[0.8, 0.8], ["x", 1], [1.2, 1.2]]]}, "obstacles[0][1][0]"),
+    "two-vertices": ({**GOOD, "obstacles": [[[0.8, 0.8], [1.2, 0.8]]]}, "at least 3"),
+    "self-crossing": ({**GOOD, "obstacles": [[[0.5, 0.5], [1.5, 1.5], [1.5, 0.5], [0.5, 1.5]]]},
+                      "crosses itself"),
+    "zero-area": ({**GOOD, "obstacles": [[[0.5, 0.5], [1.0, 1.0], [1.5, 1.5]]]}, "zero area"),
+    "outside-bounds": ({**GOOD, "obstacles": [[[1.5, 0.5], [2.5, 0.5], [2.0, 1.0]]]},
+                       "outside the bounds"),
+    "start-outside": ({**GOOD, "start": [-1, 1]}, "start"),
+    "goal-in-obstacle": ({**GOOD, "goal": [1.0, 1.0]}, "goal"),
+    "goal-in-inflated": ({**GOOD, "goal": [1.25, 1.0], "robot_radius": 0.1}, "inflated"),
+    "walled-in": (walled_goal(), "no collision-free path"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_input_exits_2_with_one_line(tmp_path, case):
+    data, expected = BAD[case]
+    path = tmp_path / "absent.yaml" if data is None else write_map(tmp_path, data)
+    for planner in ("dijkstra", "visibility"):
+        out = run(path, "--planner", planner)
+        assert out.returncode == 2, (case, out.stdout, out.stderr)
+        lines = out.stderr.strip().splitlines()
+        assert len(lines) == 1 and expected in lines[0], (case, out.stderr)
+
+
+def test_unknown_planner_and_bad_flag():
+    out = run(TEXTBOOK, "--planner", "teleport")
+    assert out.returncode == 2 and "unknown planner 'teleport'" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+    out = run(TEXTBOOK, "--planner", "dijkstra", "--seed", "abc")
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_overlapping_obstacles_are_merged_not_refused(tmp_path):
+    other = [[1.0, 1.0], [1.4, 1.0], [1.4, 1.4], [1.0, 1.4]]
+    path = write_map(tmp_path, {**GOOD, "obstacles": GOOD["obstacles"] + [other]})
+    out = run(path, "--planner", "visibility", "--json")
+    assert out.returncode == 0, out.stderr
+
+
+@pytest.mark.parametrize("planner", ["aco", "improved-aco"])
+def test_ant_colony_json(planner):
+    out = run(TEXTBOOK, "--planner", planner, "--seed", "2", "--iterations", "15", "--ants", "4",
+              "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert {"history", "best_iteration"} <= set(data)
+    assert 1 <= len(data["history"]) <= 15
+    assert all(b <= a for a, b in zip(data["history"], data["history"][1:]))
+    assert data["route"] == [8, 7, 6, 12, 13, 11]
+    again = json.loads(run(TEXTBOOK, "--planner", planner, "--seed", "2", "--iterations", "15",
+                           "--ants", "4", "--json").stdout)
+    assert again["path"] == data["path"]
+
+
+def test_bad_ant_count_exits_2():
+    out = run(TEXTBOOK, "--planner", "aco", "--ants", "0")
+    assert out.returncode == 2 and "ants: must be >= 1" in out.stderr
