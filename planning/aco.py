@@ -1,0 +1,356 @@
+"""The paper's ant colony optimisers of one point on each free link of a route.
+
+Section III.A-D of the paper. Given the Dijkstra route S -> L_1 -> ... -> L_d -> T
+over MAKLINK free links, each link L_i is divided into n_i equal parts (eq. 3),
+giving the candidate points P_i(Gamma_ij), Gamma_ij = j / n_i, j = 0..n_i (eqs. 2,
+4, 6). An ant walks S -> P_1 -> ... -> P_d -> T choosing one candidate per link.
+Any such walk is collision-free: consecutive links of the route bound a common
+convex cell, so the straight segment between points on them stays in the cell.
+
+Two optimisers share this module:
+
+- **traditional** (``improved=False``): transition rule eq. 7 with heuristic
+  eq. 8, local update eq. 9 after each choice, global update eqs. 10-11 after
+  every iteration with the fixed evaporation coefficient rho.
+- **improved** (``improved=True``): the same, plus adaptive evaporation
+  (eqs. 12-13) and negative feedback (eqs. 14-16).
+
+Interpretations of the paper, applied consistently:
+
+- *Order of moves* (Steps 4-8): ants advance in lockstep, link by link. On link
+  i, ants 1..m choose in turn and each choice is followed at once by the local
+  update (eq. 9), so ant k+1 sees ant k's local update.
+- *Heuristic* (eq. 8): eta = 1 / distance from the point the ant chose on the
+  previous link (S for the first link), floored at 1e-9 m.
+- *Global deposit* (eq. 11): every ant k of the iteration deposits Q / L_k on each
+  point of its path (the ant-cycle model); deposits of ants sharing a point add up.
+- *Adaptive evaporation* (eq. 12) as printed: rho_bar = (1 - rho_0) * N_c / N_cmax,
+  with N_c = 1..N_cmax counting iterations from 1 (Step 3), so rho_bar runs from
+  (1 - rho_0) / N_cmax up to 1 - rho_0 and stays inside (0, 1). It replaces rho in
+  the global updates of tau (eq. 13) and phi (eq. 15); the local update (eq. 9)
+  keeps rho. N_cmax is ``iterations``, also when the stall rule stops earlier.
+- *Negative feedback* (eqs. 14-16). Eq. 16 is printed garbled; we read it as
+  Delta_phi_ij = Q / L_worst for each point (i, j) on the iteration's worst path
+  (the longest walk of that iteration), and 0 elsewhere, mirroring eq. 11. phi
+  starts at 0 and is updated by eq. 15 after each iteration. Because eq. 15 is a
+  convex combination, phi stays within [0, max Q / L_worst]; we also clip phi
+  to [0, delta], so delta - phi >= 0 always and the factor (delta - phi)^gamma of
+  eq. 14 is finite and non-negative. Points often on the worst path get a
+  smaller factor, i.e. are chosen less. With the paper's delta = 10 and Q = 1 m
+  on 2 m maps the factor varies by under 0.1 % across points: with the paper's
+  delta the negative feedback is nearly inert (recorded, not tuned away).
+- *Stop rule* (Step 13): stop after ``iterations`` iterations, or earlier when the
+  best-so-far length has not improved for ``stall_iterations`` iterations.
+- *Step 1*: the best-so-far starts as the Dijkstra path (all Gamma = 0.5, a
+  candidate because n_i is even), so the result is never longer than it.
+- If every weight on a link is zero (possible only for extreme parameters), the
+  ant chooses uniformly among that link's points.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+
+from planning.errors import ParameterError
+from planning.maklink import MaklinkGraph
+
+_MIN_DISTANCE = 1e-9  # [m], floor of the eq. 8 distance
+
+
+@dataclasses.dataclass(frozen=True)
+class AcoParameters:
+    """Ant colony parameters. Defaults from the paper (Sec. IV) unless marked "ours".
+
+    Attributes:
+        alpha: pheromone exponent of eqs. 7 and 14 [-]. Ours: 1, the usual choice;
+            the paper does not give it.
+        beta: heuristic exponent of eqs. 7 and 14 [-]. Paper: 2.
+        rho: evaporation coefficient of eqs. 9-10, and rho_0 of eq. 12 [-]. Paper: 0.1.
+        tau0: initial pheromone, also the local-update target of eq. 9 [-]. Paper: 0.0005.
+        ants: number of ants m. Paper: 10.
+        delta: upper limit of the negative-feedback pheromone, eq. 14 [-]. Paper: 10.
+        gamma: negative-feedback exponent, eq. 14 [-]. Paper: 2.
+        q: deposit constant Q of eqs. 11 and 16 [m], so Q / L is dimensionless. Ours:
+            0.01 m, so that one ant's deposit (~0.006 on a 1.7 m path) is of the order
+            of tau0 and the first iteration does not lock the colony in.
+        iterations: maximum number of iterations NC (N_cmax of eq. 12). Ours: 100.
+        stall_iterations: Step 13 stops when the best length has not improved for
+            this many iterations. Ours: 50.
+        step_length: division length of eq. 3 [m] (the paper's second "alpha").
+            Ours: 0.05 m (2.5 % of the paper's field).
+
+    Q and step_length were chosen from a small sweep (Q in {1, 0.01} m, step in
+    {0.01, 0.02, 0.05} m) on the two reference maps and 12 seeded random maps;
+    they are the same for both optimisers. See README, "Ant colony parameters".
+    """
+
+    alpha: float = 1.0
+    beta: float = 2.0
+    rho: float = 0.1
+    tau0: float = 0.0005
+    ants: int = 10
+    delta: float = 10.0
+    gamma: float = 2.0
+    q: float = 0.01
+    iterations: int = 100
+    stall_iterations: int = 50
+    step_length: float = 0.05
+
+    def __post_init__(self) -> None:
+        def number(name: str) -> float:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ParameterError(f"{name}: expected a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ParameterError(f"{name}: expected a finite number, got {value!r}")
+            return float(value)
+
+        def integer(name: str, low: int) -> None:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ParameterError(f"{name}: expected a whole number, got {value!r}")
+            if value < low:
+                raise ParameterError(f"{name}: must be >= {low}, got {value}")
+
+        for name in ("alpha", "beta", "gamma"):
+            if number(name) < 0:
+                raise ParameterError(f"{name}: must be >= 0, got {getattr(self, name)}")
+        if not 0 < number("rho") < 1:
+            raise ParameterError(f"rho: must be in (0, 1), got {self.rho}")
+        for name in ("tau0", "delta", "q", "step_length"):
+            if number(name) <= 0:
+                raise ParameterError(f"{name}: must be > 0, got {getattr(self, name)}")
+        integer("ants", 1)
+        integer("iterations", 1)
+        integer("stall_iterations", 1)
+
+    @classmethod
+    def from_options(cls, options: dict[str, Any]) -> "AcoParameters":
+        """Parameters from a mapping of overrides; unknown names are refused."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(options) - names)
+        if unknown:
+            raise ParameterError(
+                f"{unknown[0]}: unknown ant colony parameter; known: {', '.join(sorted(names))}"
+            )
+        return cls(**options)
+
+
+@dataclasses.dataclass
+class AcoResult:
+    """The optimised walk over the route.
+
+    Attributes:
+        path: (d + 2) x 2 points S, P_1(Gamma_1), ..., P_d(Gamma_d), T [m].
+        length: its length [m].
+        gammas: the chosen Gamma on each link of the route.
+        history: best-so-far length after each iteration [m]; never increasing.
+        iteration_best: shortest walk of each iteration [m].
+        iteration_worst: longest walk of each iteration [m].
+        best_iteration: the 1-based iteration at which the final best was first
+            found; 0 when no ant beat the Dijkstra start (Step 1).
+        iterations_run: iterations done before a stop rule fired.
+        initial_length: the Dijkstra (all midpoints) length it started from [m].
+    """
+
+    path: np.ndarray
+    length: float
+    gammas: list[float]
+    history: list[float]
+    iteration_best: list[float]
+    iteration_worst: list[float]
+    best_iteration: int
+    iterations_run: int
+    initial_length: float
+
+
+def division_count(length: float, step_length: float) -> int:
+    """Number of equal parts of a link, paper eq. 3, made even and at least 2.
+
+    n = int(L / step) when that is even, else int(L / step) + 1; a link shorter
+    than two steps gets n = 2 so its midpoint and ends are still candidates.
+    """
+    if step_length <= 0:
+        raise ParameterError(f"step_length: must be > 0, got {step_length}")
+    n = int(length / step_length + 1e-9)
+    if n % 2:
+        n += 1
+    return max(n, 2)
+
+
+def evaporation_schedule(rho0: float, iteration: int, max_iterations: int) -> float:
+    """The adaptive evaporation coefficient of eq. 12: (1 - rho_0) N_c / N_cmax."""
+    return (1.0 - rho0) * iteration / max_iterations
+
+
+def transition_weights(
+    tau: np.ndarray, eta_beta: np.ndarray, alpha: float, feedback: np.ndarray | None = None
+) -> np.ndarray:
+    """Unnormalised weights of eq. 7 (or eq. 14 with ``feedback`` = (delta - phi)^gamma)."""
+    w = (tau if alpha == 1 else np.power(tau, alpha)) * eta_beta
+    return w if feedback is None else w * feedback
+
+
+def negative_feedback_factor(phi: np.ndarray, delta: float, gamma: float) -> np.ndarray:
+    """The factor (delta - phi)^gamma of eq. 14, with delta - phi clipped at 0."""
+    return np.power(np.maximum(delta - phi, 0.0), gamma)
+
+
+def transition_probabilities(
+    tau: np.ndarray,
+    eta: np.ndarray,
+    parameters: AcoParameters,
+    phi: np.ndarray | None = None,
+) -> np.ndarray:
+    """Probabilities of choosing each point of a link: eq. 7, or eq. 14 when ``phi`` is given.
+
+    Args:
+        tau: pheromone on each point of the link.
+        eta: heuristic of each point (eq. 8), from the ant's current point.
+        parameters: alpha, beta, and for eq. 14 delta and gamma.
+        phi: negative-feedback pheromone on each point (eq. 14), or None (eq. 7).
+    """
+    feedback = None
+    if phi is not None:
+        feedback = negative_feedback_factor(phi, parameters.delta, parameters.gamma)
+    w = transition_weights(tau, np.power(eta, parameters.beta), parameters.alpha, feedback)
+    total = float(np.sum(w))
+    if not (total > 0 and math.isfinite(total)):
+        return np.full(len(tau), 1.0 / len(tau))
+    return w / total
+
+
+def roulette(weights: np.ndarray, draw: float) -> int:
+    """Roulette-wheel choice: the index whose cumulative weight first exceeds draw * total.
+
+    ``draw`` is uniform in [0, 1). All-zero or non-finite weights choose uniformly.
+    """
+    c = np.cumsum(weights)
+    total = c[-1]
+    if total > 0 and math.isfinite(total):
+        return min(int(np.searchsorted(c, draw * total, side="right")), len(c) - 1)
+    return min(int(draw * len(c)), len(c) - 1)
+
+
+def optimise_route(
+    graph: MaklinkGraph,
+    route: list[int],
+    parameters: AcoParameters | None = None,
+    *,
+    improved: bool,
+    seed: int | np.random.Generator = 0,
+) -> AcoResult:
+    """Optimise one point on each free link of ``route`` (Steps 1-13 of the paper).
+
+    Args:
+        graph: the MAKLINK graph the route runs over.
+        route: 0-based link indices from S to T (from Dijkstra).
+        parameters: ant colony parameters (defaults: the paper's).
+        improved: the improved optimiser (eqs. 12-16) if True, else the traditional one.
+        seed: seed of a ``numpy.random.Generator`` (or the generator itself).
+
+    Returns:
+        The best walk found and its convergence history.
+    """
+    p = parameters or AcoParameters()
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    start = graph.nodes[graph.start_node]
+    goal = graph.nodes[graph.goal_node]
+    links = [graph.links[k] for k in route]
+    d = len(links)
+    counts = [division_count(link.length, p.step_length) for link in links]
+    gammas = [np.arange(n + 1) / n for n in counts]
+    points = [link.point(g) for link, g in zip(links, gammas)]
+    midpoints = [n // 2 for n in counts]
+
+    def walk_length(choice: np.ndarray) -> np.ndarray:
+        """Lengths of walks given an (ants x d) array of point indices."""
+        xy = np.stack([points[i][choice[:, i]] for i in range(d)], axis=1)
+        full = np.concatenate(
+            [np.broadcast_to(start, (len(choice), 1, 2)), xy,
+             np.broadcast_to(goal, (len(choice), 1, 2))], axis=1)
+        return np.sum(np.linalg.norm(np.diff(full, axis=1), axis=2), axis=1)
+
+    best_choice = np.array(midpoints, dtype=int)
+    initial_length = float(walk_length(best_choice[None, :])[0]) if d else float(
+        np.linalg.norm(goal - start))
+    if d == 0:
+        path = np.vstack([start, goal])
+        return AcoResult(path, initial_length, [], [], [], [], 0, 0, initial_length)
+
+    # eta^beta between every point of link i-1 (or S) and every point of link i (eq. 8).
+    previous = [start[None, :]] + points[:-1]
+    eta_beta = [
+        np.power(1.0 / np.maximum(np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2),
+                                  _MIN_DISTANCE), p.beta)
+        for a, b in zip(previous, points)
+    ]
+    tau = [np.full(n + 1, p.tau0) for n in counts]
+    phi = [np.zeros(n + 1) for n in counts]
+    neg = [np.full(n + 1, p.delta**p.gamma) for n in counts]  # (delta - phi)^gamma
+
+    best_length = initial_length
+    best_iteration = 0
+    history: list[float] = []
+    iteration_best: list[float] = []
+    iteration_worst: list[float] = []
+    stall = 0
+    m = p.ants
+    for t in range(1, p.iterations + 1):
+        choice = np.zeros((m, d), dtype=int)
+        draws = rng.random((d, m))
+        at = np.zeros(m, dtype=int)  # index of each ant's point on the previous link (S: 0)
+        for i in range(d):
+            tau_i, eta_i = tau[i], eta_beta[i]
+            feedback = neg[i] if improved else None
+            for k in range(m):
+                j = roulette(transition_weights(tau_i, eta_i[at[k]], p.alpha, feedback),
+                             draws[i, k])
+                choice[k, i] = j
+                tau_i[j] = (1.0 - p.rho) * tau_i[j] + p.rho * p.tau0  # eq. 9
+            at = choice[:, i]
+
+        lengths = walk_length(choice)
+        kb, kw = int(np.argmin(lengths)), int(np.argmax(lengths))
+        iteration_best.append(float(lengths[kb]))
+        iteration_worst.append(float(lengths[kw]))
+        if lengths[kb] < best_length - 1e-12:
+            best_length = float(lengths[kb])
+            best_choice = choice[kb].copy()
+            best_iteration = t
+            stall = 0
+        else:
+            stall += 1
+        history.append(best_length)
+
+        rho_g = evaporation_schedule(p.rho, t, p.iterations) if improved else p.rho
+        deposit = p.q / lengths
+        for i in range(d):
+            delta_tau = np.bincount(choice[:, i], weights=deposit, minlength=len(tau[i]))
+            tau[i] *= 1.0 - rho_g  # eqs. 10 / 13
+            tau[i] += rho_g * delta_tau
+            if improved:
+                phi[i] *= 1.0 - rho_g  # eq. 15
+                phi[i][choice[kw, i]] += rho_g * p.q / lengths[kw]  # eq. 16
+                np.clip(phi[i], 0.0, p.delta, out=phi[i])
+                neg[i] = negative_feedback_factor(phi[i], p.delta, p.gamma)
+        if stall >= p.stall_iterations:
+            break
+
+    chosen = [float(gammas[i][best_choice[i]]) for i in range(d)]
+    path = np.vstack([start, *(points[i][best_choice[i]] for i in range(d)), goal])
+    return AcoResult(
+        path=path,
+        length=best_length,
+        gammas=chosen,
+        history=history,
+        iteration_best=iteration_best,
+        iteration_worst=iteration_worst,
+        best_iteration=best_iteration,
+        iterations_run=len(history),
+        initial_length=initial_length,
+    )

@@ -1,0 +1,57 @@
+"""`make run`: the paper's scenario end to end.
+
+    python scripts/run_paper.py --out DIR
+
+Plans both reference maps with every planner and writes, under DIR/plans/, one
+plot (map, MAKLINK links, network graph and paths: paper Figs. 2-4) and one JSON
+file per map, then prints a summary table.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from diagrams.plotting import plan_figure, save_figure
+from planning.cli import ArgumentParser, run_main
+from planning.io import atomic_write_json
+from planning.maps import load_map
+from planning.planners import PLANNERS, plan
+
+ROOT = Path(__file__).resolve().parents[1]
+MAPS = {
+    "textbook": ROOT / "data" / "maps" / "textbook-map.yaml",
+    "experiment": ROOT / "data" / "maps" / "paper-experiment-map.yaml",
+}
+
+
+def plan_reference_maps(out: Path, seed: int = 0) -> list[str]:
+    """Plan both reference maps with every planner; return the summary lines."""
+    lines = [f"{'map':<11} {'planner':<13} {'length [m]':>10} {'time [ms]':>9}  route"]
+    for name, path in MAPS.items():
+        spec = load_map(path)
+        results = {p: plan(spec, p, seed=seed) for p in PLANNERS}
+        graph = results["dijkstra"].graph
+        fig = plan_figure(spec, graph, graph.cspace, [(p, r.path) for p, r in results.items()],
+                          title=f"{name} map")
+        save_figure(fig, out / "plans" / f"{name}.png")
+        atomic_write_json(out / "plans" / f"{name}.json",
+                          {p: r.to_json() for p, r in results.items()})
+        for p, r in results.items():
+            route = " ".join(f"V{k}" for k in r.route) or "-"
+            lines.append(f"{name:<11} {p:<13} {r.length:>10.4f} {1000 * r.time_s:>9.1f}  {route}")
+    return lines
+
+
+def main(argv=None) -> int:
+    parser = ArgumentParser(prog="run_paper.py", description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="out", help="output folder")
+    parser.add_argument("--seed", type=int, default=0, help="random seed")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    print("\n".join(plan_reference_maps(out, args.seed)))
+    print(f"\nwrote {out}/plans/")
+    return 0
+
+
+if __name__ == "__main__":
+    run_main(main)
