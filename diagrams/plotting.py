@@ -141,7 +141,7 @@ def plan_figure(spec: MapSpec, graph: MaklinkGraph | None, cspace: Configuration
     for name, path in paths:
         draw_path(ax, path, name, PATH_STYLES.get(name))
     if paths:
-        ax.legend(loc="lower right")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     if title:
         ax.set_title(title)
     return fig

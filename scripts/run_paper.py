@@ -2,9 +2,10 @@
 
     python scripts/run_paper.py --out DIR
 
-Plans both reference maps with every planner and writes, under DIR/plans/, one
-plot (map, MAKLINK links, network graph and paths: paper Figs. 2-4) and one JSON
-file per map, then prints a summary table.
+1. Plans both reference maps with every planner: DIR/plans/<map>.png and .json.
+2. Reproduces the paper's simulation comparison (Figs. 2-6) over 30 seeds:
+   DIR/reproduction/ (figures, results.json, results.md).
+Then prints a summary.
 """
 
 from __future__ import annotations
@@ -12,22 +13,18 @@ from __future__ import annotations
 from pathlib import Path
 
 from diagrams.plotting import plan_figure, save_figure
+from diagrams.reports import REFERENCE_MAPS, write_reproduction
 from planning.cli import ArgumentParser, run_main
 from planning.io import atomic_write_json
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
 
-ROOT = Path(__file__).resolve().parents[1]
-MAPS = {
-    "textbook": ROOT / "data" / "maps" / "textbook-map.yaml",
-    "experiment": ROOT / "data" / "maps" / "paper-experiment-map.yaml",
-}
 
 
 def plan_reference_maps(out: Path, seed: int = 0) -> list[str]:
     """Plan both reference maps with every planner; return the summary lines."""
     lines = [f"{'map':<11} {'planner':<13} {'length [m]':>10} {'time [ms]':>9}  route"]
-    for name, path in MAPS.items():
+    for name, path in REFERENCE_MAPS.items():
         spec = load_map(path)
         results = {p: plan(spec, p, seed=seed) for p in PLANNERS}
         graph = results["dijkstra"].graph
@@ -45,11 +42,15 @@ def plan_reference_maps(out: Path, seed: int = 0) -> list[str]:
 def main(argv=None) -> int:
     parser = ArgumentParser(prog="run_paper.py", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="out", help="output folder")
-    parser.add_argument("--seed", type=int, default=0, help="random seed")
+    parser.add_argument("--seed", type=int, default=0, help="random seed of the plans")
+    parser.add_argument("--seeds", type=int, default=30, help="seeds of the reproduction")
     args = parser.parse_args(argv)
     out = Path(args.out)
+    print("== Planning the reference maps")
     print("\n".join(plan_reference_maps(out, args.seed)))
-    print(f"\nwrote {out}/plans/")
+    print(f"\n== Reproducing the paper's comparison ({args.seeds} seeds)")
+    print(write_reproduction(out / "reproduction", args.seeds))
+    print(f"wrote {out}/plans/ and {out}/reproduction/")
     return 0
 
 

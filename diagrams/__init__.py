@@ -1,0 +1,1 @@
+"""Drake diagram builders (``simulation``) and figures (``plotting``, no Drake import)."""

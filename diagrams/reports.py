@@ -1,0 +1,59 @@
+"""Reports that combine planning results with figures (no Drake import).
+
+``write_reproduction`` is the body of ``scripts/reproduce_paper.py`` and of the
+planning part of ``make run``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from diagrams.plotting import convergence_figure, plan_figure, save_figure
+from planning.io import atomic_write_json, atomic_write_text
+from planning.maklink import build_maklink_graph
+from planning.maps import build_configuration_space, load_map
+from planning.reproduction import OPTIMISERS, compare_optimisers, markdown_table
+
+ROOT = Path(__file__).resolve().parents[1]
+REFERENCE_MAPS = {
+    "textbook": ROOT / "data" / "maps" / "textbook-map.yaml",
+    "experiment": ROOT / "data" / "maps" / "paper-experiment-map.yaml",
+}
+
+
+def write_reproduction(out: Path, seeds: int, maps: dict[str, Path] | None = None) -> str:
+    """Reproduce Figs. 2-6 on each map; write figures, results.json and results.md.
+
+    Under ``out/<map>/``: maklink.png (Figs. 2-3), dijkstra.png (Fig. 4), paths.png
+    (best path of each optimiser and the exact path) and convergence.png (Figs. 5-6).
+
+    Returns:
+        The Markdown results table.
+    """
+    if seeds < 1:
+        raise ValueError(f"seeds: must be >= 1, got {seeds}")
+    results = {}
+    for name, path in (maps or REFERENCE_MAPS).items():
+        spec = load_map(path)
+        cspace = build_configuration_space(spec)
+        graph = build_maklink_graph(cspace)
+        r = compare_optimisers(spec, range(seeds))
+        results[name] = r
+        folder = Path(out) / name
+        save_figure(plan_figure(spec, graph, cspace, [], f"{name}: MAKLINK links and network"),
+                    folder / "maklink.png")
+        save_figure(plan_figure(spec, graph, cspace, [("dijkstra", r["dijkstra"]["path"])],
+                                f"{name}: Dijkstra route, {r['dijkstra']['length']:.4f} m"),
+                    folder / "dijkstra.png")
+        paths = [("dijkstra", r["dijkstra"]["path"])]
+        paths += [(k, r[k]["best_path"]) for k in OPTIMISERS]
+        paths += [("visibility", r["exact"]["path"])]
+        save_figure(plan_figure(spec, None, cspace, paths, f"{name}: best paths"),
+                    folder / "paths.png")
+        save_figure(convergence_figure({k: r[k]["histories"] for k in OPTIMISERS},
+                                       r["exact"]["length"], f"{name} map, {seeds} seeds"),
+                    folder / "convergence.png")
+    table = markdown_table(results)
+    atomic_write_json(Path(out) / "results.json", results)
+    atomic_write_text(Path(out) / "results.md", table)
+    return table

@@ -1,0 +1,31 @@
+"""Reproduce the paper's simulation results (Figs. 2-6) on both reference maps.
+
+    python scripts/reproduce_paper.py --out DIR [--seeds 30]
+
+For the textbook map (its given links) and the Table I map (our MAKLINK graph) it
+writes, under DIR/<map>/: maklink.png (Figs. 2-3), dijkstra.png (Fig. 4),
+paths.png (best path of each optimiser), convergence.png (Figs. 5-6: mean and
+10-90 % band over the seeds); and DIR/results.json and DIR/results.md.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from diagrams.reports import write_reproduction
+from planning.cli import ArgumentParser, run_main
+
+
+def main(argv=None) -> int:
+    parser = ArgumentParser(prog="reproduce_paper.py", description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True, help="output folder")
+    parser.add_argument("--seeds", type=int, default=30, help="seeds per optimiser (>= 1)")
+    args = parser.parse_args(argv)
+    table = write_reproduction(Path(args.out), args.seeds)
+    print(table)
+    print(f"wrote {args.out}/results.json, results.md and figures")
+    return 0
+
+
+if __name__ == "__main__":
+    run_main(main)
