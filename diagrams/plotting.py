@@ -12,6 +12,7 @@ from typing import Sequence
 import matplotlib
 
 matplotlib.use("Agg")
+import matplotlib.patches  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from shapely.geometry import Polygon  # noqa: E402
@@ -144,4 +145,36 @@ def plan_figure(spec: MapSpec, graph: MaklinkGraph | None, cspace: Configuration
         ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     if title:
         ax.set_title(title)
+    return fig
+
+
+def trajectory_figure(spec: MapSpec, waypoints: np.ndarray, trajectory: np.ndarray,
+                      title: str = ""):
+    """The map, the planned path, the driven trajectory and the valid measured points.
+
+    Args:
+        spec: the map.
+        waypoints: planned N x 2 path [m].
+        trajectory: rows (t, x, y, psi, u, v, r, x_meas, y_meas, psi_meas, valid, ...).
+        title: drawn small above the axes.
+    """
+    fig, ax = new_map_axes(spec, size=4.6)
+    draw_map(ax, spec)
+    waypoints = np.asarray(waypoints)
+    ax.plot(waypoints[:, 0], waypoints[:, 1], "--", color="tab:orange", lw=1.2,
+            marker="o", markersize=3, label="planned path")
+    valid = trajectory[:, 10] > 0.5
+    step = max(1, int(valid.sum() // 300))
+    ax.plot(trajectory[valid, 7][::step], trajectory[valid, 8][::step], ".", color="tab:green",
+            markersize=2, label="measured (NDI)")
+    ax.plot(trajectory[:, 1], trajectory[:, 2], "-", color="tab:blue", lw=1.2,
+            label="true trajectory")
+    if spec.robot_radius > 0:
+        for k in np.linspace(0, len(trajectory) - 1, 12).astype(int):
+            ax.add_patch(matplotlib.patches.Circle(trajectory[k, 1:3], spec.robot_radius,
+                                                   fill=False, color="tab:blue", lw=0.4,
+                                                   alpha=0.6))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    if title:
+        ax.set_title(title, fontsize=6, wrap=True)
     return fig

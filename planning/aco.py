@@ -47,7 +47,6 @@ Interpretations of the paper, applied consistently:
   ant chooses uniformly among that link's points.
 """
 
-from __future__ import annotations
 
 import dataclasses
 import math
@@ -61,9 +60,12 @@ from planning.maklink import MaklinkGraph
 _MIN_DISTANCE = 1e-9  # [m], floor of the eq. 8 distance
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class AcoParameters:
     """Ant colony parameters. Defaults from the paper (Sec. IV) unless marked "ours".
+
+    Validated on construction; after changing fields in place (as a YAML loader
+    does), validate again with ``dataclasses.replace(parameters)``.
 
     Attributes:
         alpha: pheromone exponent of eqs. 7 and 14 [-]. Ours: 1, the usual choice;

@@ -1,0 +1,250 @@
+"""Scenarios: one YAML file chooses the map, every subsystem's kind and parameters, and the seed.
+
+A scenario is read with ``pydrake.common.yaml.yaml_load_typed`` into the
+:class:`Scenario` dataclass: a file first, then ``--scenario_text`` overrides on
+top. Unknown keys and wrong types are refused; every parameter dataclass is then
+validated again (their checks run on construction, which the loader bypasses).
+
+Subsystem kinds (an ablation is a YAML edit):
+
+- ``planner.kind``: any planner name of ``planning.planners.PLANNERS``;
+- ``plant.kind``: ``water`` (hydrodynamic sphere) or ``land`` (crawling);
+- ``sensor.kind``: ``ndi`` (noisy, sampled, delayed, may drop out) or ``ideal``;
+- ``controller.kind``: ``los`` (line-of-sight waypoint controller);
+- ``current.kind``: ``none``, ``constant`` or ``sinusoidal``.
+
+Robot radius: ``map.robot_radius`` (from the map file unless overridden here) is
+the radius of the robot's footprint, used both to inflate the map for planning
+and to judge clearance. The paper plans for a point (radius 0). The hydrodynamic
+hull radius is ``plant.sphere.radius``, a separate physical parameter.
+``planner.safety_margin`` adds a margin for planning only, so the tracking
+error has room; with a margin, a map's given ``free_links`` (drawn for the
+uninflated map) are not used.
+"""
+
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any, Optional
+
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.systems.analysis import SimulatorConfig
+
+from planning.aco import AcoParameters
+from planning.maps import MapSpec, load_map, parse_map
+from planning.planners import PLANNERS
+from systems.allocation import JetParameters
+from systems.guidance import ControllerParameters
+from systems.hydrodynamics import SphereParameters
+from systems.land_plant import LandParameters
+from systems.ndi_sensor import NdiParameters
+from systems.water_current import CurrentParameters
+
+PLANT_KINDS = ("water", "land")
+SENSOR_KINDS = ("ndi", "ideal")
+CONTROLLER_KINDS = ("los",)
+INTEGRATION_SCHEMES = (
+    "bogacki_shampine3", "explicit_euler", "implicit_euler", "radau1", "radau3",
+    "runge_kutta2", "runge_kutta3", "runge_kutta5", "semi_explicit_euler", "velocity_implicit_euler",
+)
+
+
+class ScenarioError(ValueError):
+    """A scenario file or override is malformed or out of range."""
+
+
+@dataclasses.dataclass
+class MapSection:
+    """The map: a file, or the map-file fields inline. Lengths in metres."""
+
+    file: str = ""  # map file, relative to the scenario file's folder; empty: inline fields
+    bounds: list[float] = dataclasses.field(default_factory=list)  # inline: [x0, y0, x1, y1] [m]
+    obstacles: list[list[list[float]]] = dataclasses.field(default_factory=list)  # inline [m]
+    start: list[float] = dataclasses.field(default_factory=list)  # inline: [x, y] [m]
+    goal: list[float] = dataclasses.field(default_factory=list)  # inline: [x, y] [m]
+    robot_radius: Optional[float] = None  # footprint radius [m]; overrides the map file's
+    free_links: Optional[list[list[list[float]]]] = None  # inline given MAKLINK links [m]
+    ignore_free_links: bool = False  # build our own MAKLINK links even if the file gives some
+
+
+@dataclasses.dataclass
+class PlannerSection:
+    kind: str = "improved-aco"  # a planner name (see planning.planners.PLANNERS)
+    safety_margin: float = 0.0  # extra inflation for planning only [m]
+    aco: AcoParameters = dataclasses.field(default_factory=AcoParameters)  # ant colonies
+
+
+@dataclasses.dataclass
+class PlantSection:
+    kind: str = "water"  # water or land
+    sphere: SphereParameters = dataclasses.field(default_factory=SphereParameters)
+    jets: JetParameters = dataclasses.field(default_factory=JetParameters)
+    land: LandParameters = dataclasses.field(default_factory=LandParameters)
+    initial_heading_deg: Optional[float] = None  # [deg]; default: facing the first waypoint
+
+
+@dataclasses.dataclass
+class SensorSection:
+    kind: str = "ndi"  # ndi or ideal
+    ndi: NdiParameters = dataclasses.field(default_factory=NdiParameters)
+
+
+@dataclasses.dataclass
+class ControllerSection:
+    kind: str = "los"  # los
+    los: ControllerParameters = dataclasses.field(default_factory=ControllerParameters)
+
+
+def _default_simulator_config() -> SimulatorConfig:
+    # Fixed-step RK2 at the 60 Hz sensor period: the dynamics are slow (time
+    # constants >= 0.1 s) and every event time bounds the step anyway.
+    return SimulatorConfig(integration_scheme="runge_kutta2", max_step_size=1.0 / 60.0,
+                           use_error_control=False)
+
+
+@dataclasses.dataclass
+class Scenario:
+    """One closed-loop run. Every field has a default; see README "Scenarios"."""
+
+    name: str = ""  # a label for summaries
+    map: MapSection = dataclasses.field(default_factory=MapSection)
+    random_seed: int = 0  # seeds the planner, the sensor noise and the dropouts
+    simulation_duration: float = 120.0  # the run stops here at the latest [s]
+    log_period: float = 0.02  # logging period of every signal [s]
+    simulator_config: SimulatorConfig = dataclasses.field(
+        default_factory=_default_simulator_config)
+    planner: PlannerSection = dataclasses.field(default_factory=PlannerSection)
+    plant: PlantSection = dataclasses.field(default_factory=PlantSection)
+    sensor: SensorSection = dataclasses.field(default_factory=SensorSection)
+    controller: ControllerSection = dataclasses.field(default_factory=ControllerSection)
+    current: CurrentParameters = dataclasses.field(default_factory=CurrentParameters)
+
+
+def _revalidate(obj: Any, where: str) -> Any:
+    """Re-run a parameter dataclass's checks; prefix the field path on errors."""
+    try:
+        return dataclasses.replace(obj)
+    except ValueError as e:
+        message = str(e)
+        raise ScenarioError(message if message.startswith(where) else f"{where}.{message}") from None
+
+
+def validate(scenario: Scenario) -> Scenario:
+    """Check kinds and ranges of a loaded scenario; return it with parameters re-validated.
+
+    Raises:
+        ScenarioError: naming the field and the problem.
+    """
+    s = scenario
+    if s.planner.kind not in PLANNERS:
+        raise ScenarioError(f"planner.kind: unknown kind {s.planner.kind!r}; "
+                            f"choose from {', '.join(PLANNERS)}")
+    for section, kinds in (("plant", PLANT_KINDS), ("sensor", SENSOR_KINDS),
+                           ("controller", CONTROLLER_KINDS)):
+        kind = getattr(s, section).kind
+        if kind not in kinds:
+            raise ScenarioError(f"{section}.kind: unknown kind {kind!r}; "
+                                f"choose from {', '.join(kinds)}")
+    for name in ("simulation_duration", "log_period"):
+        value = getattr(s, name)
+        if not math.isfinite(value) or value <= 0:
+            raise ScenarioError(f"{name}: must be > 0, got {value}")
+    if s.random_seed < 0:
+        raise ScenarioError(f"random_seed: must be >= 0, got {s.random_seed}")
+    if not math.isfinite(s.planner.safety_margin) or s.planner.safety_margin < 0:
+        raise ScenarioError(f"planner.safety_margin: must be >= 0, got {s.planner.safety_margin}")
+    c = s.simulator_config
+    if c.integration_scheme not in INTEGRATION_SCHEMES:
+        raise ScenarioError(f"simulator_config.integration_scheme: unknown scheme "
+                            f"{c.integration_scheme!r}")
+    if not c.max_step_size > 0:
+        raise ScenarioError(f"simulator_config.max_step_size: must be > 0, got {c.max_step_size}")
+    if not c.accuracy > 0:
+        raise ScenarioError(f"simulator_config.accuracy: must be > 0, got {c.accuracy}")
+    if c.target_realtime_rate < 0:
+        raise ScenarioError(f"simulator_config.target_realtime_rate: must be >= 0, "
+                            f"got {c.target_realtime_rate}")
+    s.planner.aco = _revalidate(s.planner.aco, "planner.aco")
+    s.plant.sphere = _revalidate(s.plant.sphere, "plant")
+    s.plant.jets = _revalidate(s.plant.jets, "plant")
+    s.plant.land = _revalidate(s.plant.land, "plant")
+    s.sensor.ndi = _revalidate(s.sensor.ndi, "sensor")
+    s.controller.los = _revalidate(s.controller.los, "controller")
+    s.current = _revalidate(s.current, "current")
+    h = s.plant.initial_heading_deg
+    if h is not None and not math.isfinite(h):
+        raise ScenarioError(f"plant.initial_heading_deg: must be finite, got {h}")
+    return s
+
+
+def load_scenario(path: str | Path | None = None, overrides: str = "",
+                  seed: int | None = None) -> tuple[Scenario, Path]:
+    """Read a scenario file, apply YAML ``overrides`` and an optional seed, and validate.
+
+    Returns:
+        (scenario, the folder that relative map paths are resolved against).
+
+    Raises:
+        ScenarioError: for a missing file, bad YAML, unknown keys, wrong types or bad values.
+    """
+    scenario = Scenario()
+    base = Path.cwd()
+    if path is not None:
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise ScenarioError(f"scenario file not found: {path}") from None
+        except OSError as e:
+            raise ScenarioError(f"scenario file {path}: cannot be read ({e.strerror})") from None
+        scenario = _load_text(text, scenario, f"scenario file {path}")
+        base = path.resolve().parent
+    if overrides:
+        scenario = _load_text(overrides, scenario, "--scenario_text")
+    if seed is not None:
+        scenario.random_seed = seed
+    return validate(scenario), base
+
+
+def _load_text(text: str, defaults: Scenario, where: str) -> Scenario:
+    try:
+        loaded = yaml_load_typed(schema=Scenario, data=text, defaults=defaults,
+                                 allow_schema_with_no_yaml=True, retain_map_defaults=True)
+    except (RuntimeError, ValueError, TypeError) as e:
+        first = " ".join(str(e).split())
+        raise ScenarioError(f"{where}: {first}") from None
+    except Exception as e:  # the YAML parser's own errors
+        first = " ".join(str(e).split())
+        raise ScenarioError(f"{where}: not valid YAML ({first})") from None
+    return loaded
+
+
+def resolve_map(section: MapSection, base: Path) -> MapSpec:
+    """The map of a scenario, with its overrides applied.
+
+    Raises:
+        MapError: for a missing or bad map.
+    """
+    if section.file:
+        spec = load_map((base / section.file) if not Path(section.file).is_absolute()
+                        else section.file)
+        changes: dict[str, Any] = {}
+        if section.robot_radius is not None:
+            changes["robot_radius"] = section.robot_radius
+        if section.ignore_free_links:
+            changes["free_links"] = None
+        return spec.with_changes(**changes) if changes else spec
+    data: dict[str, Any] = {"bounds": section.bounds, "obstacles": section.obstacles,
+                            "start": section.start, "goal": section.goal,
+                            "robot_radius": section.robot_radius or 0.0}
+    if section.free_links is not None and not section.ignore_free_links:
+        data["free_links"] = section.free_links
+    return parse_map(data, source="map")
+
+
+def planning_map(spec: MapSpec, safety_margin: float) -> MapSpec:
+    """The map the planner sees: radius grown by the margin (given links dropped if so)."""
+    if safety_margin <= 0:
+        return spec
+    return spec.with_changes(robot_radius=spec.robot_radius + safety_margin, free_links=None)

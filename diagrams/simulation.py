@@ -1,0 +1,286 @@
+"""The closed-loop diagram and its run: planner -> controller -> plant -> sensor -> controller.
+
+``MakeSimulationDiagram(scenario)`` builds the diagram; ``run(scenario=...)``
+simulates it and returns the logs and a summary; ``write_outputs`` writes the
+files of ``scripts/run_scenario.py``.
+
+::
+
+    planner_seed -> planner --waypoints--> controller --jet_thrusts--> plant --state--> sensor
+                                               ^                         ^               |
+                                               +--measured_pose, valid---+---------------+
+                                                                      current (optional)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+from pydrake.common import RandomDistribution, RandomGenerator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
+from pydrake.systems.primitives import LogVectorOutput, RandomSource
+from shapely.geometry import Polygon, box
+
+from diagrams.scenario import Scenario, planning_map, resolve_map
+from planning.io import atomic_write, atomic_write_json, atomic_write_text
+from planning.maps import MapSpec
+from systems.guidance import cross_track_distance
+from systems.ideal_sensor import IdealSensor
+from systems.land_plant import LandPlant
+from systems.ndi_sensor import NdiSensor
+from systems.planner_system import PlannerSystem
+from systems.waypoint_controller import WaypointController
+from systems.water_current import WaterCurrent
+from systems.water_plant import WaterPlant
+
+TRAJECTORY_COLUMNS = ("t", "x", "y", "psi", "u", "v", "r", "x_meas", "y_meas", "psi_meas",
+                      "valid", "jet_1", "jet_2", "jet_3", "jet_4")
+
+
+@dataclasses.dataclass
+class SimulationDiagram:
+    """A built diagram with handles on its subsystems and loggers."""
+
+    diagram: Diagram
+    scenario: Scenario
+    map: MapSpec  # the map of the scenario (clearance is judged on it)
+    systems: dict[str, Any]
+    loggers: dict[str, Any]
+
+
+def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> SimulationDiagram:
+    """Build the closed-loop diagram of a (validated) scenario.
+
+    Args:
+        scenario: from :func:`diagrams.scenario.load_scenario`.
+        base_dir: folder for a relative ``map.file``; default the working folder.
+
+    Raises:
+        ValueError: for a bad map or parameters (MapError, ScenarioError, ...).
+    """
+    s = scenario
+    spec = resolve_map(s.map, Path.cwd() if base_dir is None else base_dir)
+    builder = DiagramBuilder()
+    systems: dict[str, Any] = {}
+
+    def add(name: str, system):
+        system.set_name(name)
+        systems[name] = builder.AddSystem(system)
+        return system
+
+    # 1. The planner, seeded through a uniform random source.
+    aco_options = {f.name: getattr(s.planner.aco, f.name)
+                   for f in dataclasses.fields(s.planner.aco)}
+    planner = add("planner", PlannerSystem(planning_map(spec, s.planner.safety_margin),
+                                           s.planner.kind, aco_options, s.random_seed))
+    seed_source = add("planner_seed", RandomSource(RandomDistribution.kUniform, 1,
+                                                   s.simulation_duration + 1.0))
+    builder.Connect(seed_source.get_output_port(0), planner.get_seed_input_port())
+
+    # 2. The plant: water or land, at the start, heading set in run().
+    pose = (spec.start[0], spec.start[1], 0.0)
+    if s.plant.kind == "water":
+        plant = add("plant", WaterPlant(s.plant.sphere, s.plant.jets, pose))
+    else:
+        plant = add("plant", LandPlant(s.plant.sphere, s.plant.jets, s.plant.land, pose))
+    if s.current.kind != "none":
+        current = add("current", WaterCurrent(s.current))
+        builder.Connect(current.get_velocity_output_port(), plant.get_current_input_port())
+
+    # 3. The sensor, with its random sources.
+    if s.sensor.kind == "ndi":
+        sensor = add("sensor", NdiSensor(s.sensor.ndi))
+        noise = add("sensor_noise", RandomSource(RandomDistribution.kGaussian, 3,
+                                                 s.sensor.ndi.period))
+        dropout = add("sensor_dropout", RandomSource(RandomDistribution.kUniform, 1,
+                                                     s.sensor.ndi.period))
+        builder.Connect(noise.get_output_port(0), sensor.get_noise_input_port())
+        builder.Connect(dropout.get_output_port(0), sensor.get_dropout_input_port())
+    else:
+        sensor = add("sensor", IdealSensor())
+    builder.Connect(plant.get_state_output_port(), sensor.get_state_input_port())
+
+    # 4. The controller closes the loop.
+    controller = add("controller", WaypointController(s.controller.los, s.plant.sphere,
+                                                      s.plant.jets))
+    builder.Connect(planner.get_waypoints_output_port(), controller.get_waypoints_input_port())
+    builder.Connect(sensor.get_measured_pose_output_port(),
+                    controller.get_measured_pose_input_port())
+    builder.Connect(sensor.get_measurement_valid_output_port(),
+                    controller.get_measurement_valid_input_port())
+    builder.Connect(controller.get_jet_thrusts_output_port(),
+                    plant.get_jet_thrusts_input_port())
+
+    # 5. Loggers, all at the same period so their samples line up.
+    loggers = {}
+    for name, port in (("state", plant.get_state_output_port()),
+                       ("measured_pose", sensor.get_measured_pose_output_port()),
+                       ("measurement_valid", sensor.get_measurement_valid_output_port()),
+                       ("jet_thrusts", controller.get_jet_thrusts_output_port()),
+                       ("status", controller.get_status_output_port())):
+        logger = LogVectorOutput(port, builder, s.log_period)
+        logger.set_name(f"{name}_log")
+        loggers[name] = logger
+
+    diagram = builder.Build()
+    diagram.set_name("amphisphere")
+    return SimulationDiagram(diagram, s, spec, systems, loggers)
+
+
+@dataclasses.dataclass
+class SimulationResult:
+    """Logs and summary of one run. Arrays have one row per log sample."""
+
+    trajectory: np.ndarray  # columns TRAJECTORY_COLUMNS
+    waypoints: np.ndarray  # planned N x 2 path [m]
+    summary: dict[str, Any]
+    graphviz: str
+    map: MapSpec
+
+
+def _signed_clearance(spec: MapSpec, xy: np.ndarray) -> np.ndarray:
+    """Distance [m] from each robot disc to the nearest real obstacle or wall; negative inside."""
+    points = shapely.points(xy)
+    workspace = box(*spec.bounds)
+    d = shapely.distance(workspace.exterior, points)
+    d = np.where(shapely.contains(workspace, points), d, -d)
+    for vertices in spec.obstacles:
+        polygon = Polygon(vertices)
+        e = shapely.distance(polygon.exterior, points)
+        e = np.where(shapely.contains(polygon, points), -e, e)
+        d = np.minimum(d, e)
+    return d - spec.robot_radius
+
+
+def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult:
+    """Build and simulate a scenario until the goal is reached or the duration ends."""
+    # Build the diagram and a context seeded from the scenario's one seed.
+    built = MakeSimulationDiagram(scenario, base_dir)
+    diagram, s = built.diagram, scenario
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(s.simulator_config, simulator)
+    context = simulator.get_mutable_context()
+    diagram.SetRandomContext(context, RandomGenerator(s.random_seed))
+
+    # Plan (the planner's initialisation event), then face the first waypoint.
+    t0 = time.perf_counter()
+    simulator.Initialize()
+    planning_wall = time.perf_counter() - t0
+    planner, plant, controller = (built.systems[k] for k in ("planner", "plant", "controller"))
+    plan_result = planner.get_plan(planner.GetMyContextFromRoot(context))
+    waypoints = np.asarray(plan_result.path)
+    if s.plant.initial_heading_deg is not None:
+        heading = math.radians(s.plant.initial_heading_deg)
+    else:
+        d = waypoints[1] - waypoints[0]
+        heading = math.atan2(d[1], d[0])
+    plant.set_pose(plant.GetMyMutableContextFromRoot(context),
+                   (waypoints[0][0], waypoints[0][1], heading))
+    for logger in built.loggers.values():  # restart the logs from the pose just set
+        logger.FindMutableLog(context).Clear()
+    diagram.ForcedPublish(context)
+
+    # Stop once the controller reports the goal reached.
+    controller_context = controller.GetMyContextFromRoot(context)
+    status_port = controller.get_status_output_port()
+
+    def monitor(root_context):
+        if status_port.Eval(controller_context)[1] > 0.5:
+            return EventStatus.ReachedTermination(diagram, "goal reached")
+        return EventStatus.DidNothing()
+
+    simulator.set_monitor(monitor)
+    t1 = time.perf_counter()
+    simulator.AdvanceTo(s.simulation_duration)
+    wall = time.perf_counter() - t1
+    sim_time = context.get_time()
+
+    logs = {k: logger.FindLog(context) for k, logger in built.loggers.items()}
+    n = min(log.sample_times().size for log in logs.values())
+    t = logs["state"].sample_times()[:n]
+    state = logs["state"].data()[:, :n].T
+    measured = logs["measured_pose"].data()[:, :n].T
+    valid = logs["measurement_valid"].data()[:, :n].T
+    thrusts = logs["jet_thrusts"].data()[:, :n].T
+    status = logs["status"].data()[:, :n].T
+    trajectory = np.column_stack([t, state, measured, valid, thrusts])
+
+    spec = built.map
+    xy = state[:, :2]
+    final_xy = plant.get_pose_output_port().Eval(plant.GetMyContextFromRoot(context))[:2]
+    reached = bool(status_port.Eval(controller_context)[1] > 0.5)
+    reached_rows = np.nonzero(status[:, 1] > 0.5)[0]
+    time_to_goal = (float(t[reached_rows[0]]) if len(reached_rows) else sim_time) if reached \
+        else None
+    clearance = _signed_clearance(spec, np.vstack([xy, final_xy]))
+    cross_track = cross_track_distance(waypoints, xy)
+    summary = {
+        "scenario": s.name,
+        "reached_goal": reached,
+        "time_to_goal_s": time_to_goal,
+        "final_position_error_m": float(np.hypot(*(final_xy - np.asarray(spec.goal)))),
+        "min_clearance_m": float(np.min(clearance)),
+        "collided": bool(np.min(clearance) < 0),
+        "planned_length_m": float(plan_result.length),
+        "travelled_length_m": float(np.sum(np.linalg.norm(np.diff(
+            np.vstack([xy, final_xy]), axis=0), axis=1))),
+        "max_cross_track_error_m": float(np.max(cross_track)),
+        "sim_time_s": float(sim_time),
+        "wall_time_s": float(wall),
+        "real_time_factor": float(sim_time / wall) if wall > 0 else math.inf,
+        "planning_wall_time_s": float(planning_wall),
+        "planner": s.planner.kind,
+        "plant": s.plant.kind,
+        "sensor": s.sensor.kind,
+        "controller": s.controller.kind,
+        "current": s.current.kind,
+        "seed": s.random_seed,
+        "planner_seed": planner.seed(planner.GetMyContextFromRoot(context)),
+        "dropout_fraction": float(1.0 - np.mean(valid)) if len(valid) else 0.0,
+    }
+    return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec)
+
+
+def summary_line(summary: dict[str, Any]) -> str:
+    """One line for a person: outcome, times, lengths, errors."""
+    outcome = "reached goal" if summary["reached_goal"] else "DID NOT reach goal"
+    if summary["collided"]:
+        outcome += ", COLLIDED"
+    ttg = summary["time_to_goal_s"]
+    return (f"{summary['scenario'] or 'scenario'}: {outcome}"
+            f"{f' in {ttg:.1f} s' if ttg is not None else ''}; "
+            f"planned {summary['planned_length_m']:.3f} m, travelled "
+            f"{summary['travelled_length_m']:.3f} m; max cross-track "
+            f"{1000 * summary['max_cross_track_error_m']:.1f} mm; min clearance "
+            f"{1000 * summary['min_clearance_m']:.1f} mm; final error "
+            f"{1000 * summary['final_position_error_m']:.1f} mm; RTF "
+            f"{summary['real_time_factor']:.0f} "
+            f"({summary['planner']}/{summary['plant']}/{summary['sensor']}, "
+            f"seed {summary['seed']})")
+
+
+def write_outputs(result: SimulationResult, out: Path) -> list[Path]:
+    """Write trajectory.csv, summary.json, trajectory.png and diagram.dot atomically."""
+    from diagrams.plotting import save_figure, trajectory_figure
+
+    out = Path(out)
+    header = ",".join(TRAJECTORY_COLUMNS)
+
+    def write_csv(tmp: str) -> None:
+        np.savetxt(tmp, result.trajectory, delimiter=",", header=header, comments="",
+                   fmt="%.9g")
+
+    paths = [atomic_write(out / "trajectory.csv", write_csv),
+             atomic_write_json(out / "summary.json", result.summary),
+             atomic_write_text(out / "diagram.dot", result.graphviz)]
+    paths.append(save_figure(trajectory_figure(result.map, result.waypoints, result.trajectory,
+                                               summary_line(result.summary)),
+                             out / "trajectory.png"))
+    return paths

@@ -1,0 +1,203 @@
+"""Guidance, state estimation and control laws of the waypoint controller (pure numpy).
+
+- Line-of-sight guidance (Fossen 2021, Sec. 12.4.1, lookahead-based LOS): on the
+  active segment p_{k-1} -> p_k, the desired course points at the spot a
+  lookahead distance Delta ahead of the robot's projection on the segment:
+  chi_d = alpha_k + atan2(-e, Delta), with alpha_k the segment's direction and
+  e the cross-track error (positive to the left of the segment). The active
+  waypoint advances when the robot is within the acceptance radius of it or has
+  passed it along the segment (circle of acceptance, Fossen 2021, eq. 12.67).
+- Estimator: an alpha-beta (g-h) filter on (x, y, psi) per controller tick; it
+  predicts with the estimated velocity and, when a measurement is valid,
+  corrects with gains (alpha, beta). Body velocities follow by rotating the
+  world velocity estimate. With no valid measurement it dead-reckons.
+- Heading loop: N = K_p wrap(psi_d - psi_hat) - K_d r_hat.
+- Speed loop: the desired surge speed is the cruise speed, limited by braking
+  profiles sqrt(v_c^2 + 2 a_brake d) to the active waypoint's corner speed v_c
+  (cruise * cos(turn angle), at least ``min_corner_fraction`` of cruise) and to
+  zero at the goal, and by cos(heading error) so it turns before it drives. X = drag(u_d) + K_u (u_d - u_hat).
+  Sway is damped: Y = -K_v v_hat.
+"""
+
+
+import dataclasses
+import math
+
+import numpy as np
+
+
+@dataclasses.dataclass
+class ControllerParameters:
+    """Gains and limits of the waypoint controller (ours, tuned for the default sphere)."""
+
+    period: float = 0.02  # update period [s] (50 Hz)
+    lookahead: float = 0.12  # LOS lookahead distance Delta [m]
+    acceptance_radius: float = 0.04  # waypoint circle of acceptance [m]
+    cruise_speed: float = 0.10  # desired speed on the path [m/s]
+    braking_deceleration: float = 0.02  # a_brake of the stopping profile [m/s^2]
+    min_corner_fraction: float = 0.25  # least corner speed, as a fraction of cruise [-]
+    heading_kp: float = 0.25  # K_p of the heading loop [N m/rad]
+    heading_kd: float = 0.25  # K_d of the heading loop [N m s/rad]
+    velocity_kp: float = 15.0  # K_V of the world-frame velocity loop [N s/m]
+    force_deadband: float = 0.02  # below this force [N] the heading is held
+    goal_tolerance: float = 0.03  # distance at which the goal counts as reached [m]
+    stop_speed: float = 0.02  # speed below which the robot counts as still [m/s]
+    estimator_alpha: float = 0.5  # alpha-beta filter position gain [-]
+    estimator_beta: float = 0.1  # alpha-beta filter velocity gain [-]
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"controller.{f.name}: expected a number, got {value!r}")
+            if not math.isfinite(value) or value < 0:
+                raise ValueError(f"controller.{f.name}: must be a finite number >= 0, got {value}")
+        for name in ("period", "lookahead", "cruise_speed", "braking_deceleration",
+                     "goal_tolerance"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"controller.{name}: must be > 0, got {getattr(self, name)}")
+        if not 0 < self.estimator_alpha <= 1:
+            raise ValueError(f"controller.estimator_alpha: must be in (0, 1], "
+                             f"got {self.estimator_alpha}")
+        if not 0 <= self.estimator_beta <= 2:
+            raise ValueError(f"controller.estimator_beta: must be in [0, 2], "
+                             f"got {self.estimator_beta}")
+
+
+def wrap_angle(a: float) -> float:
+    """Angle wrapped into [-pi, pi)."""
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def segment_frame(p0: np.ndarray, p1: np.ndarray, position: np.ndarray):
+    """(along-track s, cross-track e, segment length, direction alpha) of a point on p0 -> p1.
+
+    e is positive to the left of the segment.
+    """
+    d = p1 - p0
+    length = float(np.hypot(d[0], d[1]))
+    alpha = math.atan2(d[1], d[0]) if length > 0 else 0.0
+    rel = position - p0
+    c, s = math.cos(alpha), math.sin(alpha)
+    return c * rel[0] + s * rel[1], -s * rel[0] + c * rel[1], length, alpha
+
+
+def advance_waypoint(waypoints: np.ndarray, index: int, position: np.ndarray,
+                     acceptance_radius: float) -> int:
+    """Index of the active waypoint (the end of the active segment) after a step.
+
+    Moves on while the robot is within the acceptance radius of the active
+    waypoint or past it along its segment; never past the last waypoint.
+    """
+    last = len(waypoints) - 1
+    index = max(1, min(index, last))
+    while index < last:
+        s, _, length, _ = segment_frame(waypoints[index - 1], waypoints[index], position)
+        if np.hypot(*(waypoints[index] - position)) <= acceptance_radius or s >= length:
+            index += 1
+        else:
+            break
+    return index
+
+
+def los_course(waypoints: np.ndarray, index: int, position: np.ndarray,
+               lookahead: float) -> tuple[float, float]:
+    """(desired course chi_d [rad], cross-track error e [m]) on segment index-1 -> index."""
+    s, e, _, alpha = segment_frame(waypoints[index - 1], waypoints[index], position)
+    return wrap_angle(alpha + math.atan2(-e, lookahead)), e
+
+
+def cross_track_distance(waypoints: np.ndarray, position: np.ndarray) -> np.ndarray | float:
+    """Distance [m] from point(s) (K x 2, or one point) to the nearest point of the polyline."""
+    points = np.atleast_2d(np.asarray(position, dtype=float))
+    a, b = np.asarray(waypoints[:-1], dtype=float), np.asarray(waypoints[1:], dtype=float)
+    d = b - a  # segments (S x 2)
+    length2 = np.maximum(np.sum(d * d, axis=1), 1e-300)
+    rel = points[:, None, :] - a[None, :, :]  # (K x S x 2)
+    t = np.clip(np.sum(rel * d[None], axis=2) / length2[None], 0.0, 1.0)
+    nearest = a[None] + t[..., None] * d[None]
+    distance = np.min(np.linalg.norm(points[:, None, :] - nearest, axis=2), axis=1)
+    return float(distance[0]) if np.ndim(position) == 1 else distance
+
+
+def alpha_beta_update(pose: np.ndarray, rate: np.ndarray, measured: np.ndarray, valid: bool,
+                      dt: float, alpha: float, beta: float) -> tuple[np.ndarray, np.ndarray]:
+    """One alpha-beta filter step on (x, y, psi) and their world-frame rates.
+
+    Returns the new (pose, rate). The heading residual is wrapped.
+    """
+    predicted = pose + dt * rate
+    if not valid:
+        predicted[2] = wrap_angle(predicted[2])
+        return predicted, rate.copy()
+    residual = measured - predicted
+    residual[2] = wrap_angle(residual[2])
+    new_pose = predicted + alpha * residual
+    new_pose[2] = wrap_angle(new_pose[2])
+    new_rate = rate + (beta / dt) * residual
+    return new_pose, new_rate
+
+
+def body_velocity(psi: float, world_rate: np.ndarray) -> np.ndarray:
+    """(u, v, r) from world-frame rates (x_dot, y_dot, psi_dot)."""
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([c * world_rate[0] + s * world_rate[1],
+                     -s * world_rate[0] + c * world_rate[1], world_rate[2]])
+
+
+def corner_speed(p: ControllerParameters, waypoints: np.ndarray, index: int) -> float:
+    """Speed [m/s] at which to pass waypoint ``index``: zero at the goal, slower at sharp turns."""
+    if index >= len(waypoints) - 1:
+        return 0.0
+    a = waypoints[index] - waypoints[index - 1]
+    b = waypoints[index + 1] - waypoints[index]
+    na, nb = float(np.hypot(*a)), float(np.hypot(*b))
+    if na == 0 or nb == 0:
+        return p.cruise_speed
+    cos_turn = float(a @ b) / (na * nb)
+    return p.cruise_speed * max(p.min_corner_fraction, cos_turn)
+
+
+def desired_speed(p: ControllerParameters, distance_to_goal: float, heading_error: float,
+                  distance_to_waypoint: float = math.inf, waypoint_speed: float = math.inf
+                  ) -> float:
+    """Surge speed [m/s]: cruise, braking to the waypoint's corner speed and to zero at the goal,
+    slowed by the heading error."""
+    braking = math.sqrt(2.0 * p.braking_deceleration * max(distance_to_goal, 0.0))
+    corner = math.sqrt(min(waypoint_speed, p.cruise_speed) ** 2
+                       + 2.0 * p.braking_deceleration * max(distance_to_waypoint, 0.0))
+    return min(p.cruise_speed, braking, corner) * max(0.0, math.cos(heading_error))
+
+
+def path_remaining(waypoints: np.ndarray, index: int, position: np.ndarray) -> float:
+    """Distance [m] from the position to the active waypoint and then along the rest."""
+    rest = np.sum(np.linalg.norm(np.diff(waypoints[index:], axis=0), axis=1))
+    return float(np.hypot(*(waypoints[index] - position)) + rest)
+
+
+def translation_force(sphere_drag, velocity_kp: float, desired: np.ndarray,
+                      estimate: np.ndarray) -> np.ndarray:
+    """World force [N]: drag feed-forward of the desired velocity plus velocity feedback.
+
+    Args:
+        sphere_drag: function speed [m/s] -> drag force [N] along the motion.
+        velocity_kp: feedback gain [N s/m].
+        desired: desired world velocity (vx, vy) [m/s].
+        estimate: estimated world velocity (vx, vy) [m/s].
+    """
+    speed = float(np.hypot(*desired))
+    feed = desired * (sphere_drag(speed) / speed) if speed > 0 else np.zeros(2)
+    return feed + velocity_kp * (np.asarray(desired) - np.asarray(estimate))
+
+
+def heading_for_force(force: np.ndarray, psi: float, deadband: float) -> float:
+    """The heading [rad] that lines the hull's x axis up with +force or -force, nearest to psi.
+
+    Holds psi when the force is below the deadband [N].
+    """
+    if float(np.hypot(*force)) < deadband:
+        return psi
+    forward = math.atan2(force[1], force[0])
+    backward = wrap_angle(forward + math.pi)
+    return forward if abs(wrap_angle(forward - psi)) <= abs(wrap_angle(backward - psi)) \
+        else backward

@@ -1,0 +1,156 @@
+"""WaypointController: LOS guidance, state estimation, heading and speed loops, jet allocation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.common.value import Value
+from pydrake.systems.framework import LeafSystem
+
+from systems.allocation import JetAllocator, JetParameters, allocation_matrix
+from systems.guidance import (
+    ControllerParameters,
+    advance_waypoint,
+    alpha_beta_update,
+    body_velocity,
+    corner_speed,
+    desired_speed,
+    heading_for_force,
+    los_course,
+    segment_frame,
+    translation_force,
+    wrap_angle,
+)
+from systems.hydrodynamics import SphereParameters, surge_drag
+
+#: Estimator state: x, y, psi, x_dot, y_dot, psi_dot, initialised flag.
+_ESTIMATE_SIZE = 7
+
+
+class WaypointController(LeafSystem):
+    """A discrete controller that follows a waypoint polyline to its end and stops there.
+
+    Every ``period`` seconds it (1) updates an alpha-beta estimate of pose and
+    velocity from the measured pose, dead-reckoning when the measurement is
+    invalid; (2) advances the active waypoint; (3) computes the LOS course, the
+    desired speed, the world force that steers the velocity vector and the
+    heading that lines the hull up with it, giving the wrench (X, Y, N)
+    (:mod:`systems.guidance`); (4) allocates it to four
+    jet thrusts in [0, T_max] (:mod:`systems.allocation`). Near the goal it
+    points at the goal; once within ``goal_tolerance`` and slower than
+    ``stop_speed`` the goal is reached (latched) and the jets stop. Before the
+    first valid measurement, or with fewer than two waypoints, the jets idle.
+
+    .. pydrake_system::
+        name: WaypointController
+        input_ports:
+        - waypoints
+        - measured_pose
+        - measurement_valid
+        output_ports:
+        - jet_thrusts
+        - status
+
+    ``waypoints`` is abstract: an N x 2 array [m] from start to goal.
+    ``status`` (2) is (active waypoint index, goal reached 0/1).
+
+    Args:
+        parameters: gains and limits.
+        sphere: the plant model used for the drag feed-forward.
+        jets: the jet geometry used for allocation.
+    """
+
+    def __init__(self, parameters: ControllerParameters, sphere: SphereParameters,
+                 jets: JetParameters):
+        super().__init__()
+        self._p = parameters
+        self._sphere = sphere
+        self._jets = jets
+        self._allocator = JetAllocator(allocation_matrix(jets))
+        self._waypoints_port = self.DeclareAbstractInputPort(
+            "waypoints", Value(np.zeros((0, 2))))
+        self._pose_port = self.DeclareVectorInputPort("measured_pose", 3)
+        self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
+        self._estimate_index = self.DeclareDiscreteState(_ESTIMATE_SIZE)
+        self._status_index = self.DeclareDiscreteState(np.array([1.0, 0.0]))
+        self._thrust_index = self.DeclareDiscreteState(4)
+        self.DeclarePeriodicDiscreteUpdateEvent(parameters.period, 0.0, self._update)
+        self._thrust_port = self.DeclareStateOutputPort("jet_thrusts", self._thrust_index)
+        self._status_port = self.DeclareStateOutputPort("status", self._status_index)
+
+    def get_waypoints_input_port(self):
+        return self._waypoints_port
+
+    def get_measured_pose_input_port(self):
+        return self._pose_port
+
+    def get_measurement_valid_input_port(self):
+        return self._valid_port
+
+    def get_jet_thrusts_output_port(self):
+        return self._thrust_port
+
+    def get_status_output_port(self):
+        return self._status_port
+
+    def _update(self, context, discrete_state) -> None:
+        p = self._p
+        waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float)
+        measured = np.asarray(self._pose_port.Eval(context), dtype=float)
+        valid = bool(self._valid_port.Eval(context)[0] > 0.5)
+        estimate = context.get_discrete_state(self._estimate_index).get_value().copy()
+        index, reached = context.get_discrete_state(self._status_index).get_value()
+        index = int(index)
+
+        if estimate[6] < 0.5:  # not initialised
+            if valid:
+                estimate[:3] = measured
+                estimate[3:6] = 0.0
+                estimate[6] = 1.0
+        else:
+            pose, rate = alpha_beta_update(estimate[:3], estimate[3:6], measured, valid,
+                                           p.period, p.estimator_alpha, p.estimator_beta)
+            estimate[:3], estimate[3:6] = pose, rate
+
+        thrusts = np.zeros(4)
+        if estimate[6] > 0.5 and len(waypoints) >= 2 and reached < 0.5:
+            position, psi = estimate[:2], estimate[2]
+            nu = body_velocity(psi, estimate[3:6])
+            index = advance_waypoint(waypoints, index, position, p.acceptance_radius)
+            goal = waypoints[-1]
+            to_goal = goal - position
+            distance = float(np.hypot(*to_goal))
+            speed = float(np.hypot(nu[0], nu[1]))
+            if distance <= p.goal_tolerance and speed <= p.stop_speed:
+                reached = 1.0
+            else:
+                last = len(waypoints) - 1
+                if distance <= p.goal_tolerance:
+                    course, u_d = 0.0, 0.0  # brake to rest
+                else:
+                    passed = False
+                    if index == last:
+                        s, _, length, _ = segment_frame(waypoints[-2], goal, position)
+                        passed = s >= length
+                    if index == last and (distance <= p.lookahead or passed):
+                        course = math.atan2(to_goal[1], to_goal[0])  # home on the goal
+                    else:
+                        course, _ = los_course(waypoints, index, position, p.lookahead)
+                    to_waypoint = float(np.hypot(*(waypoints[index] - position)))
+                    u_d = desired_speed(p, distance, 0.0, to_waypoint,
+                                        corner_speed(p, waypoints, index))
+                desired = u_d * np.array([math.cos(course), math.sin(course)])
+                force = translation_force(lambda speed: surge_drag(self._sphere, speed),
+                                          p.velocity_kp, desired, estimate[3:5])
+                psi_d = heading_for_force(force, psi, p.force_deadband)
+                c, s_ = math.cos(psi), math.sin(psi)
+                wrench = np.array([
+                    c * force[0] + s_ * force[1],
+                    -s_ * force[0] + c * force[1],
+                    p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * nu[2],
+                ])
+                thrusts = self._allocator.allocate(wrench, self._jets.max_thrust)
+        discrete_state.get_mutable_vector(self._estimate_index).SetFromVector(estimate)
+        discrete_state.get_mutable_vector(self._status_index).SetFromVector([index, reached])
+        discrete_state.get_mutable_vector(self._thrust_index).SetFromVector(thrusts)
