@@ -26,7 +26,11 @@ uninflated map) are not used.
 import dataclasses
 import math
 from pathlib import Path
+import types
+import typing
 from typing import Any, Optional
+
+import yaml
 
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
@@ -207,16 +211,74 @@ def load_scenario(path: str | Path | None = None, overrides: str = "",
     return validate(scenario), base
 
 
+def _fields(schema) -> list[tuple[str, Any]]:
+    if dataclasses.is_dataclass(schema):
+        return [(f.name, f.type) for f in dataclasses.fields(schema)]
+    return [(f.name, f.type) for f in getattr(schema, "__fields__", ())]
+
+
+def check_types(data: Any, schema: Any, path: str = "") -> None:
+    """Check YAML data against a schema type; raise ScenarioError naming the field path.
+
+    The loader's own messages do not always say which field is wrong (nor which
+    list entry is ragged), so the data is walked first.
+    """
+    where = path or "scenario"
+    origin, args = typing.get_origin(schema), typing.get_args(schema)
+    if origin in (typing.Union, types.UnionType):
+        if data is None and type(None) in args:
+            return
+        inner = [a for a in args if a is not type(None)]
+        return check_types(data, inner[0], path)
+    if origin is list:
+        if not isinstance(data, list):
+            raise ScenarioError(f"{where}: expected a list, got {data!r}")
+        for k, item in enumerate(data):
+            check_types(item, args[0], f"{path}[{k}]")
+        return
+    fields = _fields(schema)
+    if fields:
+        if not isinstance(data, dict):
+            raise ScenarioError(f"{where}: expected a mapping, got {data!r}")
+        known = dict(fields)
+        for key, value in data.items():
+            name = f"{path}.{key}" if path else str(key)
+            if key not in known:
+                raise ScenarioError(f"{name}: unknown key (known: {', '.join(known)})")
+            check_types(value, known[key], name)
+        return
+    if schema is bool:
+        ok = isinstance(data, bool)
+    elif schema is int:
+        ok = isinstance(data, int) and not isinstance(data, bool)
+    elif schema is float:
+        ok = isinstance(data, (int, float)) and not isinstance(data, bool)
+    elif schema is str:
+        ok = isinstance(data, str)
+    else:
+        ok = True
+    if not ok:
+        raise ScenarioError(f"{where}: expected {schema.__name__}, got {data!r}")
+
+
 def _load_text(text: str, defaults: Scenario, where: str) -> Scenario:
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        first = " ".join(str(e).split())
+        raise ScenarioError(f"{where}: not valid YAML ({first})") from None
+    if data is None:
+        return defaults
+    try:
+        check_types(data, Scenario)
+    except ScenarioError as e:
+        raise ScenarioError(f"{where}: {e}") from None
     try:
         loaded = yaml_load_typed(schema=Scenario, data=text, defaults=defaults,
                                  allow_schema_with_no_yaml=True, retain_map_defaults=True)
     except (RuntimeError, ValueError, TypeError) as e:
         first = " ".join(str(e).split())
         raise ScenarioError(f"{where}: {first}") from None
-    except Exception as e:  # the YAML parser's own errors
-        first = " ".join(str(e).split())
-        raise ScenarioError(f"{where}: not valid YAML ({first})") from None
     return loaded
 
 

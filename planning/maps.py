@@ -15,11 +15,13 @@ Decisions recorded here:
 - Overlapping (or touching) obstacles are *merged* into one obstacle, both as given
   and after inflation; they are not refused.
 - A closing vertex equal to the first one is accepted and dropped.
-- Obstacles are inflated with a *mitred* buffer, its sharp corners cut square at
-  ``MITRE_LIMIT`` = 2 radii from the vertex (GEOS truncates at the limit). It
-  contains the round buffer, so a point outside the inflated obstacle is at
-  least ``robot_radius`` from the real obstacle: the disc keeps clear exactly,
-  and the polygons keep few vertices.
+- Obstacles are inflated with a *mitred* buffer whose corners are cut square at
+  ``MITRE_LIMIT`` = 1 radius from the vertex (GEOS truncates at the limit), so
+  each cut is tangent to the round buffer. The inflated polygon contains the
+  round buffer and touches it along every edge and cut: a point outside it is at
+  least ``robot_radius`` from the real obstacle (the disc keeps clear exactly),
+  it is hardly larger than needed (narrow gaps stay open), and each corner adds
+  at most one vertex.
 - Walls shrink by the radius; inflated obstacles are clipped to the shrunken box.
 """
 
@@ -40,8 +42,8 @@ from planning.errors import MapError
 
 Point2 = tuple[float, float]
 
-#: Ratio of mitre length to radius past which an inflated corner is cut square.
-MITRE_LIMIT = 2.0
+#: Distance from a vertex, in radii, at which an inflated corner is cut square.
+MITRE_LIMIT = 1.0
 #: Polygons with less area than this (m^2) are refused as degenerate.
 MIN_POLYGON_AREA = 1e-10
 

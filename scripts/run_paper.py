@@ -5,7 +5,9 @@
 1. Plans both reference maps with every planner: DIR/plans/<map>.png and .json.
 2. Reproduces the paper's simulation comparison (Figs. 2-6) over 30 seeds:
    DIR/reproduction/ (figures, results.json, results.md).
-Then prints a summary.
+3. Runs every paper scenario of scenarios/ in closed loop (the Drake diagram):
+   DIR/scenarios/<name>/ (trajectory.csv, summary.json, trajectory.png, diagram.dot).
+Then prints a summary of each part.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ from planning.cli import ArgumentParser, run_main
 from planning.io import atomic_write_json
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 
@@ -50,7 +54,16 @@ def main(argv=None) -> int:
     print("\n".join(plan_reference_maps(out, args.seed)))
     print(f"\n== Reproducing the paper's comparison ({args.seeds} seeds)")
     print(write_reproduction(out / "reproduction", args.seeds))
-    print(f"wrote {out}/plans/ and {out}/reproduction/")
+    print("== Closed-loop paper scenarios (Drake diagram)")
+    from diagrams.scenario import load_scenario
+    from diagrams.simulation import run, summary_line, write_outputs
+
+    for path in sorted((ROOT / "scenarios").glob("paper-*.yaml")):
+        scenario, base = load_scenario(path)
+        result = run(scenario=scenario, base_dir=base)
+        write_outputs(result, out / "scenarios" / path.stem)
+        print(summary_line(result.summary))
+    print(f"\nwrote {out}/plans/, {out}/reproduction/ and {out}/scenarios/")
     return 0
 
 

@@ -77,9 +77,13 @@ def test_inflation_is_mitred_and_walls_shrink():
     cspace = build_configuration_space(parse_map(base(robot_radius=0.1)))
     assert cspace.bounds == pytest.approx((0.1, 0.1, 1.9, 1.9))
     (grown,) = cspace.obstacles
-    # A square grown with mitred corners is the square [0.7, 1.3]^2: area 0.36 m^2.
-    assert grown.area == pytest.approx(0.36)
-    assert grown.exterior.distance(Point(0.7, 0.7)) < 1e-12
+    # The square grows to [0.7, 1.3]^2 (0.36 m^2) less four corners cut at 0.1 m from the
+    # old vertices: each cut removes a right isosceles triangle of legs (sqrt2 - 1) r * sqrt2,
+    # area (sqrt2 - 1)^2 r^2.
+    assert grown.area == pytest.approx(0.36 - 4 * (math.sqrt(2) - 1) ** 2 * 0.01)
+    # The cut is tangent to the round buffer: exactly r from the old corner.
+    assert grown.exterior.distance(Point(0.8, 0.8)) == pytest.approx(0.1)
+    assert grown.exterior.distance(Point(0.7, 1.0)) < 1e-12
 
 
 def test_overlapping_obstacles_are_merged():

@@ -30,10 +30,14 @@ def test_around_a_square():
 
 
 def test_around_an_inflated_square():
-    # Radius 0.1: the square grows to [0.7, 1.3]^2 with mitred corners.
+    # Radius 0.1: the square grows to [0.7, 1.3]^2 with its corners cut tangent to the disc
+    # around each old corner; the top cut runs from x = 0.8 - 0.1 tan(22.5 deg) at y = 1.3.
+    # The path goes S -> (0.7586, 1.3) -> (1.2414, 1.3) -> T (the cut's lower end is below
+    # the line from S, so it is not touched).
     m = spec(robot_radius=0.1)
     path, length = shortest_path(build_configuration_space(m))
-    assert length == pytest.approx(2 * math.hypot(0.5, 0.3) + 0.6)
+    a = 0.8 - 0.1 * math.tan(math.radians(22.5))
+    assert length == pytest.approx(2 * math.hypot(a - 0.2, 0.3) + (2.0 - 2 * a))
     assert not path_collides(m, path)
 
 

@@ -1,0 +1,18 @@
+# The paper's experiment field on land with the robot's real footprint: a disc
+# of radius 0.14 m (the 0.28 m sphere). The map is inflated by it for planning
+# (plus a 3 cm margin), and clearance is judged for the disc.
+name: paper-experiment-land-radius
+map:
+  file: ../data/maps/paper-experiment-map.yaml
+  robot_radius: 0.14
+random_seed: 1
+simulation_duration: 150.0
+planner:
+  kind: improved-aco
+  safety_margin: 0.03
+plant:
+  kind: land
+sensor:
+  kind: ndi
+controller:
+  kind: los

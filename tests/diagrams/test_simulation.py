@@ -1,0 +1,113 @@
+"""Diagram-level tests: every shipped scenario, the paper cases, goldens, and subsystem swaps."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from diagrams.scenario import load_scenario
+from diagrams.simulation import MakeSimulationDiagram, run
+from planning.maps import load_map
+from planning.planners import PLANNERS
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
+PAPER = [p for p in SCENARIOS if "paper" in p.stem]
+GOLDENS = json.loads((ROOT / "tests" / "diagrams" / "goldens" / "summaries.json").read_text())
+# Tolerances of the regression goldens: behaviour changes beyond these fail loudly.
+TOLERANCE = {
+    "time_to_goal_s": 0.5,  # [s]
+    "sim_time_s": 0.5,  # [s]
+    "final_position_error_m": 0.005,  # [m]
+    "min_clearance_m": 0.005,  # [m]
+    "planned_length_m": 0.002,  # [m]
+    "travelled_length_m": 0.01,  # [m]
+    "max_cross_track_error_m": 0.005,  # [m]
+}
+
+
+def test_scenarios_are_shipped():
+    names = {p.stem for p in SCENARIOS}
+    assert {"paper-textbook-water", "paper-experiment-land", "paper-experiment-land-radius",
+            "ndi-dropouts", "water-current"} <= names
+    assert set(GOLDENS) == names
+
+
+@pytest.fixture(scope="module")
+def full_runs():
+    results = {}
+    for path in SCENARIOS:
+        scenario, base = load_scenario(path)
+        results[path.stem] = run(scenario=scenario, base_dir=base)
+    return results
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
+def test_every_scenario_builds_and_runs_briefly(path):
+    scenario, base = load_scenario(path, "simulation_duration: 2.0")
+    result = run(scenario=scenario, base_dir=base)
+    assert result.summary["sim_time_s"] == pytest.approx(2.0)
+    assert result.trajectory.shape[1] == 15
+    assert len(result.trajectory) == pytest.approx(2.0 / scenario.log_period + 1, abs=1)
+
+
+@pytest.mark.parametrize("name", [p.stem for p in PAPER])
+def test_paper_scenarios_reach_the_goal_without_collision(full_runs, name):
+    s = full_runs[name].summary
+    assert s["reached_goal"] and not s["collided"]
+    assert s["min_clearance_m"] > 0
+    assert s["final_position_error_m"] <= 0.03  # the goal tolerance
+
+
+@pytest.mark.parametrize("name", [p.stem for p in PAPER])
+def test_cross_track_error_stays_below_the_robot_radius(full_runs, name):
+    # The sphere's hull radius is 0.14 m.
+    assert full_runs[name].summary["max_cross_track_error_m"] < 0.14
+
+
+@pytest.mark.parametrize("name", sorted(GOLDENS))
+def test_summaries_match_the_goldens(full_runs, name):
+    summary, golden = full_runs[name].summary, GOLDENS[name]
+    for key, expected in golden.items():
+        if key in TOLERANCE and expected is not None:
+            assert summary[key] == pytest.approx(expected, abs=TOLERANCE[key]), key
+        else:
+            assert summary[key] == expected, key
+
+
+def test_same_seed_same_log_other_seed_other_log():
+    path = ROOT / "scenarios" / "paper-textbook-water.yaml"
+    a = run(scenario=load_scenario(path, "simulation_duration: 3.0")[0], base_dir=path.parent)
+    b = run(scenario=load_scenario(path, "simulation_duration: 3.0")[0], base_dir=path.parent)
+    c = run(scenario=load_scenario(path, "simulation_duration: 3.0", seed=9)[0],
+            base_dir=path.parent)
+    assert np.array_equal(a.trajectory, b.trajectory)
+    assert not np.array_equal(a.trajectory[:, 7:10], c.trajectory[:, 7:10])
+
+
+def test_planned_path_is_the_planner_output(full_runs):
+    # The land-radius scenario plans on the map inflated by 0.14 + 0.03 m: every waypoint
+    # keeps at least 0.17 m from the real obstacles.
+    result = full_runs["paper-experiment-land-radius"]
+    spec = load_map(ROOT / "data" / "maps" / "paper-experiment-map.yaml")
+    from planning.maps import path_clearance
+
+    assert path_clearance(spec, result.waypoints) >= 0.17 - 1e-4
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+@pytest.mark.parametrize("plant", ["water", "land"])
+@pytest.mark.parametrize("sensor", ["ndi", "ideal"])
+def test_every_kind_swaps_in(planner, plant, sensor):
+    path = ROOT / "scenarios" / "paper-textbook-water.yaml"
+    text = (f"{{planner: {{kind: {planner}, aco: {{iterations: 5}}}}, plant: {{kind: {plant}}}, "
+            f"sensor: {{kind: {sensor}}}, simulation_duration: 1.0}}")
+    scenario, base = load_scenario(path, text)
+    built = MakeSimulationDiagram(scenario, base)
+    names = {built.diagram.GetSubsystemByName(n).get_name() for n in
+             ("planner", "plant", "sensor", "controller")}
+    assert names == {"planner", "plant", "sensor", "controller"}
+    summary = run(scenario=scenario, base_dir=base).summary
+    assert (summary["planner"], summary["plant"], summary["sensor"]) == (planner, plant, sensor)
+    assert summary["sim_time_s"] == pytest.approx(1.0)

@@ -1,0 +1,81 @@
+import math
+
+import numpy as np
+import pytest
+
+from systems.guidance import (
+    ControllerParameters,
+    advance_waypoint,
+    alpha_beta_update,
+    corner_speed,
+    cross_track_distance,
+    desired_speed,
+    heading_for_force,
+    los_course,
+    translation_force,
+)
+
+WP = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+
+
+def test_los_course_steers_back_to_the_segment():
+    # 0.1 m left of the x axis with a 0.1 m lookahead: chi = atan2(-0.1, 0.1) = -45 deg.
+    chi, e = los_course(WP, 1, np.array([0.3, 0.1]), lookahead=0.1)
+    assert e == pytest.approx(0.1)
+    assert chi == pytest.approx(-math.pi / 4)
+    chi, _ = los_course(WP, 1, np.array([0.3, 0.0]), lookahead=0.1)
+    assert chi == pytest.approx(0.0)
+
+
+def test_waypoint_advances_in_the_acceptance_circle_or_when_passed():
+    assert advance_waypoint(WP, 1, np.array([0.5, 0.0]), 0.05) == 1
+    assert advance_waypoint(WP, 1, np.array([0.97, 0.01]), 0.05) == 2
+    assert advance_waypoint(WP, 1, np.array([1.2, -0.3]), 0.05) == 2  # passed along-track
+    assert advance_waypoint(WP, 2, np.array([1.0, 1.0]), 0.05) == 2  # never past the goal
+
+
+def test_cross_track_distance():
+    assert cross_track_distance(WP, np.array([0.5, 0.2])) == pytest.approx(0.2)
+    assert cross_track_distance(WP, np.array([1.3, 0.5])) == pytest.approx(0.3)
+    d = cross_track_distance(WP, np.array([[0.5, -0.1], [2.0, 2.0]]))
+    assert d == pytest.approx([0.1, math.sqrt(2)])
+
+
+def test_alpha_beta_filter_locks_onto_constant_velocity():
+    pose, rate = np.zeros(3), np.zeros(3)
+    velocity = np.array([0.1, -0.05, 0.02])
+    dt = 0.02
+    for k in range(1, 600):
+        pose, rate = alpha_beta_update(pose, rate, velocity * k * dt, True, dt, 0.5, 0.1)
+    assert rate == pytest.approx(velocity, abs=1e-6)
+    # Without measurements it dead-reckons.
+    p2, r2 = alpha_beta_update(pose, rate, np.zeros(3), False, dt, 0.5, 0.1)
+    assert p2 == pytest.approx(pose + dt * rate) and r2 == pytest.approx(rate)
+
+
+def test_speed_profile():
+    p = ControllerParameters()  # cruise 0.1 m/s, a_brake 0.02 m/s^2
+    assert desired_speed(p, 5.0, 0.0) == pytest.approx(0.1)
+    # sqrt(2 * 0.02 * 0.1) = 0.0632 m/s at 0.1 m from the goal.
+    assert desired_speed(p, 0.1, 0.0) == pytest.approx(math.sqrt(0.004))
+    assert desired_speed(p, 0.0, 0.0) == 0.0
+    # A 90 deg corner: pass it at the floor, 25 % of cruise.
+    assert corner_speed(p, WP, 1) == pytest.approx(0.025)
+    assert desired_speed(p, 5.0, 0.0, 0.0, 0.025) == pytest.approx(0.025)
+
+
+def test_force_and_heading():
+    drag = lambda speed: 2.0 * speed  # noqa: E731
+    f = translation_force(drag, 10.0, np.array([0.1, 0.0]), np.array([0.0, 0.05]))
+    assert f == pytest.approx([0.2 + 1.0, -0.5])
+    assert heading_for_force(np.array([1.0, 1.0]), 0.0, 0.02) == pytest.approx(math.pi / 4)
+    # A force behind the hull: push backwards instead of turning around.
+    assert heading_for_force(np.array([-1.0, 0.0]), 0.1, 0.02) == pytest.approx(0.0)
+    assert heading_for_force(np.array([0.001, 0.0]), 0.7, 0.02) == 0.7  # deadband
+
+
+def test_bad_controller_parameters():
+    with pytest.raises(ValueError, match="controller.period"):
+        ControllerParameters(period=0.0)
+    with pytest.raises(ValueError, match="controller.estimator_alpha"):
+        ControllerParameters(estimator_alpha=1.5)

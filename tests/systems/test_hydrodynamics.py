@@ -1,0 +1,131 @@
+"""The sphere's hydrodynamics and the WaterPlant system, against hand-computed values."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from systems.allocation import JetParameters, allocation_matrix
+from systems.hydrodynamics import (
+    SphereParameters,
+    derivatives,
+    derivatives_matrix_form,
+    terminal_speed,
+)
+from systems.water_plant import WaterPlant
+
+P = SphereParameters()
+
+
+def test_sphere_added_mass_and_drag_by_hand():
+    volume = 4 / 3 * math.pi * 0.14**3  # 0.0114940 m^3
+    assert P.added_mass == pytest.approx(0.5 * 1000 * volume)
+    assert P.added_mass == pytest.approx(5.747, abs=1e-3)
+    assert P.quadratic_damping == pytest.approx(0.5 * 1000 * 0.47 * math.pi * 0.14**2)
+
+
+def test_scalar_and_matrix_forms_agree():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        eta, nu, tau = rng.normal(size=3), rng.normal(size=3) * 0.2, rng.normal(size=3)
+        current = rng.normal(size=2) * 0.1
+        a = derivatives(P, eta, nu, tau, current)
+        b = derivatives_matrix_form(P, eta, nu, tau, current)
+        assert np.allclose(a[0], b[0]) and np.allclose(a[1], b[1])
+
+
+def test_at_rest_acceleration_is_force_over_total_mass():
+    _, nu_dot = derivatives(P, np.zeros(3), np.zeros(3), np.array([1.0, -0.5, 0.2]))
+    m = P.mass + P.added_mass
+    assert nu_dot == pytest.approx([1.0 / m, -0.5 / m, 0.2 / P.yaw_inertia])
+
+
+def make_plant():
+    jets = JetParameters()
+    plant = WaterPlant(P, jets)
+    return plant, jets, plant.CreateDefaultContext()
+
+
+def test_ports():
+    plant, _, _ = make_plant()
+    assert plant.get_jet_thrusts_input_port().get_name() == "jet_thrusts"
+    assert plant.get_jet_thrusts_input_port().size() == 4
+    assert plant.get_current_input_port().size() == 2
+    assert plant.get_state_output_port().get_name() == "state"
+    assert plant.get_state_output_port().size() == 6
+    assert plant.get_pose_output_port().size() == 3
+
+
+def test_time_derivatives_with_fixed_thrust():
+    plant, jets, context = make_plant()
+    thrust = np.array([0.0, 0.3, 0.3, 0.0])
+    plant.get_jet_thrusts_input_port().FixValue(context, thrust)
+    x = np.zeros(10)
+    x[2] = 0.5  # heading
+    x[6:] = thrust  # jets already spun up
+    context.SetContinuousState(x)
+    xdot = plant.EvalTimeDerivatives(context).CopyToVector()
+    # Jets 2 and 3 push at +-15 deg: X = 2 * 0.3 * cos 15 deg, Y = 0, N = 0.
+    surge = 2 * 0.3 * math.cos(math.radians(15))
+    assert xdot[3:6] == pytest.approx([surge / (P.mass + P.added_mass), 0.0, 0.0], abs=1e-12)
+    assert xdot[:3] == pytest.approx([0.0, 0.0, 0.0])
+    assert xdot[6:] == pytest.approx([0.0] * 4)
+
+
+def test_jet_spin_up_lag():
+    plant, jets, context = make_plant()
+    plant.get_jet_thrusts_input_port().FixValue(context, [0.4, 0.0, 1.0, 0.0])
+    xdot = plant.EvalTimeDerivatives(context).CopyToVector()
+    # (clip(T_cmd, 0, 0.5) - 0) / 0.1 s
+    assert xdot[6:] == pytest.approx([4.0, 0.0, 5.0, 0.0])
+
+
+def simulate(thrust, duration, current=None):
+    plant, jets, context = make_plant()
+    plant.get_jet_thrusts_input_port().FixValue(context, thrust)
+    if current is not None:
+        plant.get_current_input_port().FixValue(context, current)
+    simulator = Simulator(plant, context)
+    simulator.AdvanceTo(duration)
+    return context.get_continuous_state_vector().CopyToVector()
+
+
+def test_constant_thrust_reaches_the_analytic_terminal_speed():
+    thrust = 0.2
+    x = simulate([0.0, thrust, thrust, 0.0], 120.0)
+    force = 2 * thrust * math.cos(math.radians(15))
+    # Solve d_q U^2 + d_l U = F by hand.
+    dq, dl = P.quadratic_damping, P.linear_damping
+    expected = (-dl + math.sqrt(dl**2 + 4 * dq * force)) / (2 * dq)
+    assert terminal_speed(P, force) == pytest.approx(expected)
+    assert x[3] == pytest.approx(expected, rel=1e-4)
+    assert x[4] == pytest.approx(0.0, abs=1e-9) and x[1] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_pure_yaw_moment_gives_no_translation():
+    # Jets 1 and 3 push in opposite directions: equal thrust is a pure moment.
+    x = simulate([0.3, 0.0, 0.3, 0.0], 10.0)
+    assert abs(x[5]) > 0.1  # it turns
+    assert x[:2] == pytest.approx([0.0, 0.0], abs=1e-12)
+    assert x[3:5] == pytest.approx([0.0, 0.0], abs=1e-12)
+
+
+def test_idle_sphere_drifts_with_the_current():
+    x = simulate([0.0] * 4, 200.0, current=[0.05, 0.0])
+    assert x[3] == pytest.approx(0.05, rel=1e-3)  # no relative flow: no drag
+    assert x[4] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_top_speed_is_of_the_papers_class():
+    jets = JetParameters()
+    force = 2 * jets.max_thrust * math.cos(math.radians(jets.toe_angle_deg))
+    assert 0.15 < terminal_speed(P, force) < 0.3
+
+
+def test_bad_parameters_name_the_field():
+    with pytest.raises(ValueError, match="plant.radius"):
+        SphereParameters(radius=0.0)
+    with pytest.raises(ValueError, match="plant.drag_coefficient"):
+        SphereParameters(drag_coefficient=-1.0)
+    assert allocation_matrix(JetParameters()).shape == (3, 4)
