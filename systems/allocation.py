@@ -77,39 +77,44 @@ def allocation_matrix(p: JetParameters) -> np.ndarray:
 
 
 class JetAllocator:
-    """Allocation for a fixed matrix B, with its pseudo-inverse computed once."""
+    """Allocation for a fixed matrix B, with its pseudo-inverse computed once.
+
+    The per-call arithmetic is on Python floats: with 3 x 4 matrices that is
+    several times faster than numpy's per-call overhead, and the controller
+    calls it at 50 Hz.
+    """
 
     def __init__(self, B: np.ndarray):
         self.B = np.asarray(B, dtype=float)
-        self._pinv = np.linalg.pinv(self.B)
+        self._pinv = [tuple(map(float, row)) for row in np.linalg.pinv(self.B)]
         self._spanning = bool(np.allclose(self.B @ np.ones(self.B.shape[1]), 0.0, atol=1e-12))
 
-    def least_norm_nonnegative(self, wrench: np.ndarray) -> np.ndarray:
+    def least_norm_nonnegative(self, wrench) -> list[float]:
         """The least-norm non-negative T with B T = wrench (exact when the jets positively span)."""
-        t0 = self._pinv @ wrench
+        w0, w1, w2 = float(wrench[0]), float(wrench[1]), float(wrench[2])
+        t0 = [a * w0 + b * w1 + c * w2 for a, b, c in self._pinv]
         if self._spanning:
-            low = float(t0.min())
-            return t0 - low if low < 0 else t0
-        return _nonnegative_least_squares(self.B, wrench, t0)
+            low = min(t0)
+            return [t - low for t in t0] if low < 0 else t0
+        return list(_nonnegative_least_squares(self.B, np.array([w0, w1, w2]), np.array(t0)))
 
-    def allocate(self, wrench: np.ndarray, max_thrust: float) -> np.ndarray:
+    def allocate(self, wrench, max_thrust: float) -> np.ndarray:
         """Non-negative jet thrusts T (4) with B T = wrench when feasible, within [0, max_thrust].
 
         See the module docstring for the rule.
         """
-        wrench = np.asarray(wrench, dtype=float)
         thrusts = self.least_norm_nonnegative(wrench)
-        if float(thrusts.max()) <= max_thrust:
-            return np.clip(thrusts, 0.0, max_thrust)
-        turn = self.least_norm_nonnegative(np.array([0.0, 0.0, wrench[2]]))
-        peak = float(turn.max())
-        if peak > max_thrust:
-            return np.clip(turn * (max_thrust / peak), 0.0, max_thrust)
-        surge = self.least_norm_nonnegative(np.array([wrench[0], wrench[1], 0.0]))
-        room = max_thrust - turn
-        used = surge > 1e-15
-        scale = min(1.0, float(np.min(room[used] / surge[used]))) if np.any(used) else 0.0
-        return np.clip(turn + scale * surge, 0.0, max_thrust)
+        if max(thrusts) > max_thrust:
+            turn = self.least_norm_nonnegative((0.0, 0.0, wrench[2]))
+            peak = max(turn)
+            if peak > max_thrust:
+                thrusts = [t * (max_thrust / peak) for t in turn]
+            else:
+                surge = self.least_norm_nonnegative((wrench[0], wrench[1], 0.0))
+                ratios = [(max_thrust - a) / b for a, b in zip(turn, surge) if b > 1e-15]
+                scale = min(1.0, min(ratios)) if ratios else 0.0
+                thrusts = [a + scale * b for a, b in zip(turn, surge)]
+        return np.array([min(max(t, 0.0), max_thrust) for t in thrusts])
 
 
 def allocate(B: np.ndarray, wrench: np.ndarray, max_thrust: float) -> np.ndarray:

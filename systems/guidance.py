@@ -69,17 +69,23 @@ def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
-def segment_frame(p0: np.ndarray, p1: np.ndarray, position: np.ndarray):
+# Points are indexable pairs (x, y): numpy rows or tuples. The controller passes
+# tuples of floats, which keeps these per-tick functions free of numpy overhead.
+
+
+def segment_frame(p0, p1, position):
     """(along-track s, cross-track e, segment length, direction alpha) of a point on p0 -> p1.
 
     e is positive to the left of the segment.
     """
-    d = p1 - p0
-    length = float(np.hypot(d[0], d[1]))
-    alpha = math.atan2(d[1], d[0]) if length > 0 else 0.0
-    rel = position - p0
-    c, s = math.cos(alpha), math.sin(alpha)
-    return c * rel[0] + s * rel[1], -s * rel[0] + c * rel[1], length, alpha
+    dx, dy = p1[0] - p0[0], p1[1] - p0[1]
+    length = math.hypot(dx, dy)
+    if length > 0:
+        c, s, alpha = dx / length, dy / length, math.atan2(dy, dx)
+    else:
+        c, s, alpha = 1.0, 0.0, 0.0
+    rx, ry = position[0] - p0[0], position[1] - p0[1]
+    return c * rx + s * ry, -s * rx + c * ry, length, alpha
 
 
 def advance_waypoint(waypoints: np.ndarray, index: int, position: np.ndarray,
@@ -93,7 +99,8 @@ def advance_waypoint(waypoints: np.ndarray, index: int, position: np.ndarray,
     index = max(1, min(index, last))
     while index < last:
         s, _, length, _ = segment_frame(waypoints[index - 1], waypoints[index], position)
-        if np.hypot(*(waypoints[index] - position)) <= acceptance_radius or s >= length:
+        gap = math.hypot(waypoints[index][0] - position[0], waypoints[index][1] - position[1])
+        if gap <= acceptance_radius or s >= length:
             index += 1
         else:
             break
@@ -145,16 +152,16 @@ def body_velocity(psi: float, world_rate: np.ndarray) -> np.ndarray:
                      -s * world_rate[0] + c * world_rate[1], world_rate[2]])
 
 
-def corner_speed(p: ControllerParameters, waypoints: np.ndarray, index: int) -> float:
+def corner_speed(p: ControllerParameters, waypoints, index: int) -> float:
     """Speed [m/s] at which to pass waypoint ``index``: zero at the goal, slower at sharp turns."""
     if index >= len(waypoints) - 1:
         return 0.0
-    a = waypoints[index] - waypoints[index - 1]
-    b = waypoints[index + 1] - waypoints[index]
-    na, nb = float(np.hypot(*a)), float(np.hypot(*b))
+    (x0, y0), (x1, y1), (x2, y2) = waypoints[index - 1], waypoints[index], waypoints[index + 1]
+    ax, ay, bx, by = x1 - x0, y1 - y0, x2 - x1, y2 - y1
+    na, nb = math.hypot(ax, ay), math.hypot(bx, by)
     if na == 0 or nb == 0:
         return p.cruise_speed
-    cos_turn = float(a @ b) / (na * nb)
+    cos_turn = (ax * bx + ay * by) / (na * nb)
     return p.cruise_speed * max(p.min_corner_fraction, cos_turn)
 
 
@@ -175,8 +182,8 @@ def path_remaining(waypoints: np.ndarray, index: int, position: np.ndarray) -> f
     return float(np.hypot(*(waypoints[index] - position)) + rest)
 
 
-def translation_force(sphere_drag, velocity_kp: float, desired: np.ndarray,
-                      estimate: np.ndarray) -> np.ndarray:
+def translation_force(sphere_drag, velocity_kp: float, desired, estimate
+                      ) -> tuple[float, float]:
     """World force [N]: drag feed-forward of the desired velocity plus velocity feedback.
 
     Args:
@@ -185,17 +192,19 @@ def translation_force(sphere_drag, velocity_kp: float, desired: np.ndarray,
         desired: desired world velocity (vx, vy) [m/s].
         estimate: estimated world velocity (vx, vy) [m/s].
     """
-    speed = float(np.hypot(*desired))
-    feed = desired * (sphere_drag(speed) / speed) if speed > 0 else np.zeros(2)
-    return feed + velocity_kp * (np.asarray(desired) - np.asarray(estimate))
+    vx, vy = float(desired[0]), float(desired[1])
+    speed = math.hypot(vx, vy)
+    k = sphere_drag(speed) / speed if speed > 0 else 0.0
+    return (k * vx + velocity_kp * (vx - float(estimate[0])),
+            k * vy + velocity_kp * (vy - float(estimate[1])))
 
 
-def heading_for_force(force: np.ndarray, psi: float, deadband: float) -> float:
+def heading_for_force(force, psi: float, deadband: float) -> float:
     """The heading [rad] that lines the hull's x axis up with +force or -force, nearest to psi.
 
     Holds psi when the force is below the deadband [N].
     """
-    if float(np.hypot(*force)) < deadband:
+    if math.hypot(force[0], force[1]) < deadband:
         return psi
     forward = math.atan2(force[1], force[0])
     backward = wrap_angle(forward + math.pi)

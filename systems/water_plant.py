@@ -88,4 +88,4 @@ class WaterPlant(LeafSystem):
         out[:3] = eta_dot
         out[3:6] = nu_dot
         out[6:] = (command - thrust) * self._inverse_lag
-        derivatives_out.get_mutable_vector().SetFromVector(out)
+        derivatives_out.SetFromVector(out)

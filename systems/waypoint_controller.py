@@ -68,6 +68,9 @@ class WaypointController(LeafSystem):
         self._sphere = sphere
         self._jets = jets
         self._allocator = JetAllocator(allocation_matrix(jets))
+        self._drag = lambda speed: surge_drag(sphere, speed)
+        self._cached_waypoints = None
+        self._cached_path: list[tuple[float, float]] = []
         self._waypoints_port = self.DeclareAbstractInputPort(
             "waypoints", Value(np.zeros((0, 2))))
         self._pose_port = self.DeclareVectorInputPort("measured_pose", 3)
@@ -94,9 +97,16 @@ class WaypointController(LeafSystem):
     def get_status_output_port(self):
         return self._status_port
 
+    def _path(self, waypoints) -> list[tuple[float, float]]:
+        """The waypoints as a list of float pairs, converted once per plan."""
+        if waypoints is not self._cached_waypoints:
+            self._cached_waypoints = waypoints
+            self._cached_path = [(float(x), float(y)) for x, y in np.asarray(waypoints)]
+        return self._cached_path
+
     def _update(self, context, discrete_state) -> None:
         p = self._p
-        waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float)
+        path = self._path(self._waypoints_port.Eval(context))
         measured = np.asarray(self._pose_port.Eval(context), dtype=float)
         valid = bool(self._valid_port.Eval(context)[0] > 0.5)
         estimate = context.get_discrete_state(self._estimate_index).get_value().copy()
@@ -114,42 +124,40 @@ class WaypointController(LeafSystem):
             estimate[:3], estimate[3:6] = pose, rate
 
         thrusts = np.zeros(4)
-        if estimate[6] > 0.5 and len(waypoints) >= 2 and reached < 0.5:
-            position, psi = estimate[:2], estimate[2]
-            nu = body_velocity(psi, estimate[3:6])
-            index = advance_waypoint(waypoints, index, position, p.acceptance_radius)
-            goal = waypoints[-1]
-            to_goal = goal - position
-            distance = float(np.hypot(*to_goal))
-            speed = float(np.hypot(nu[0], nu[1]))
-            if distance <= p.goal_tolerance and speed <= p.stop_speed:
+        if estimate[6] > 0.5 and len(path) >= 2 and reached < 0.5:
+            x, y, psi, vx, vy, r = map(float, estimate[:6])
+            position = (x, y)
+            index = advance_waypoint(path, index, position, p.acceptance_radius)
+            goal = path[-1]
+            distance = math.hypot(goal[0] - x, goal[1] - y)
+            if distance <= p.goal_tolerance and math.hypot(vx, vy) <= p.stop_speed:
                 reached = 1.0
             else:
-                last = len(waypoints) - 1
+                last = len(path) - 1
                 if distance <= p.goal_tolerance:
                     course, u_d = 0.0, 0.0  # brake to rest
                 else:
                     passed = False
                     if index == last:
-                        s, _, length, _ = segment_frame(waypoints[-2], goal, position)
+                        s, _, length, _ = segment_frame(path[-2], goal, position)
                         passed = s >= length
                     if index == last and (distance <= p.lookahead or passed):
-                        course = math.atan2(to_goal[1], to_goal[0])  # home on the goal
+                        course = math.atan2(goal[1] - y, goal[0] - x)  # home on the goal
                     else:
-                        course, _ = los_course(waypoints, index, position, p.lookahead)
-                    to_waypoint = float(np.hypot(*(waypoints[index] - position)))
+                        course, _ = los_course(path, index, position, p.lookahead)
+                    to_waypoint = math.hypot(path[index][0] - x, path[index][1] - y)
                     u_d = desired_speed(p, distance, 0.0, to_waypoint,
-                                        corner_speed(p, waypoints, index))
-                desired = u_d * np.array([math.cos(course), math.sin(course)])
-                force = translation_force(lambda speed: surge_drag(self._sphere, speed),
-                                          p.velocity_kp, desired, estimate[3:5])
+                                        corner_speed(p, path, index))
+                desired = (u_d * math.cos(course), u_d * math.sin(course))
+                force = translation_force(self._drag, p.velocity_kp, desired, (vx, vy))
                 psi_d = heading_for_force(force, psi, p.force_deadband)
                 c, s_ = math.cos(psi), math.sin(psi)
-                wrench = np.array([
+                yaw_rate = body_velocity(psi, estimate[3:6])[2]
+                wrench = (
                     c * force[0] + s_ * force[1],
                     -s_ * force[0] + c * force[1],
-                    p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * nu[2],
-                ])
+                    p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * yaw_rate,
+                )
                 thrusts = self._allocator.allocate(wrench, self._jets.max_thrust)
         discrete_state.get_mutable_vector(self._estimate_index).SetFromVector(estimate)
         discrete_state.get_mutable_vector(self._status_index).SetFromVector([index, reached])
