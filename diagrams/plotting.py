@@ -178,3 +178,30 @@ def trajectory_figure(spec: MapSpec, waypoints: np.ndarray, trajectory: np.ndarr
     if title:
         ax.set_title(title, fontsize=6, wrap=True)
     return fig
+
+
+def ratio_figure(results: dict, planners: Sequence[str]):
+    """Box plots of path length / exact optimum per planner over a benchmark suite."""
+    fig, ax = plt.subplots(figsize=(5.0, 3.2))
+    data = [[run["ratio"] for r in results.values() for run in r["planners"].get(p, [])
+             if run["success"]] for p in planners]
+    ax.boxplot(data, showfliers=True)
+    ax.set_xticks(range(1, len(planners) + 1), planners)
+    ax.set_ylabel("length / exact optimum [-]")
+    ax.axhline(1.0, color="black", linestyle=":", linewidth=1)
+    ax.grid(True, axis="y", alpha=0.3)
+    return fig
+
+
+def scaling_figure(scale: dict):
+    """Log-log plot of each planning stage's time against the number of obstacles."""
+    fig, ax = plt.subplots(figsize=(4.6, 3.2))
+    n = np.asarray(scale["obstacles"])
+    for stage, times in scale["median_time_s"].items():
+        ax.loglog(n, 1000 * np.asarray(times), marker="o",
+                  label=f"{stage} (slope {scale['growth_exponent'][stage]:.2f})")
+    ax.set_xlabel("obstacles")
+    ax.set_ylabel("median time [ms]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    return fig

@@ -7,13 +7,17 @@ system's ``kind``):
 - ``aco``: the paper's traditional ant colony optimiser on the Dijkstra route (eqs. 7-11).
 - ``improved-aco``: the paper's improved optimiser (eqs. 12-16).
 - ``visibility``: the exact Euclidean shortest path (visibility graph).
+- ``gcs``: Drake's GraphOfConvexSets over the MAKLINK cells. Drake must not be
+  imported here, so this planner lives in ``systems/gcs_planner.py`` and
+  registers itself with :func:`register_planner` when that module is imported
+  (``scripts/plan.py``, the planner system and the benchmarks do so).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -24,7 +28,16 @@ from planning.maps import MapSpec, build_configuration_space
 from planning.visibility import shortest_path
 
 MAKLINK_PLANNERS = ("dijkstra", "aco", "improved-aco")
-PLANNERS = ("dijkstra", "aco", "improved-aco", "visibility")
+PLANNERS = ("dijkstra", "aco", "improved-aco", "visibility", "gcs")
+
+#: Planners over the MAKLINK graph registered from outside planning/ (name -> function
+#: (graph, options) -> (path, length [m], 0-based route)).
+_REGISTERED: dict[str, Callable[[MaklinkGraph, dict], tuple[np.ndarray, float, list[int]]]] = {}
+
+
+def register_planner(name: str, function) -> None:
+    """Register a MAKLINK-graph planner implemented outside ``planning/`` (e.g. with Drake)."""
+    _REGISTERED[name] = function
 
 
 @dataclasses.dataclass
@@ -90,7 +103,8 @@ def plan(
         spec: the map.
         planner: one of :data:`PLANNERS`.
         seed: seeds the ant colonies (ignored by deterministic planners).
-        aco_options: overrides of :class:`planning.aco.AcoParameters` fields.
+        aco_options: overrides of :class:`planning.aco.AcoParameters` fields (for a
+            registered planner such as ``gcs``: its own options).
 
     Raises:
         PlanningError: on an unknown planner or bad options.
@@ -105,6 +119,13 @@ def plan(
         return PlanResult(planner, path, length, [], time.perf_counter() - t0)
 
     graph = build_maklink_graph(cspace)
+    if planner not in MAKLINK_PLANNERS:
+        if planner not in _REGISTERED:
+            raise PlanningError(f"planner: {planner!r} needs Drake; import systems.gcs_planner "
+                                "to register it")
+        path, length, route = _REGISTERED[planner](graph, dict(aco_options or {}))
+        return PlanResult(planner, path, length, [k + 1 for k in route],
+                          time.perf_counter() - t0, graph=graph)
     route, length = dijkstra_route(graph)
     if planner == "dijkstra":
         path = graph.nodes[[graph.start_node, *route, graph.goal_node]]

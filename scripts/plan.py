@@ -1,6 +1,6 @@
 """Plan a path on a map file.
 
-    python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco}
+    python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
         [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png]
 
 ``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
@@ -28,8 +28,12 @@ def main(argv=None) -> int:
     parser.add_argument("--plot", help="write a PNG of map, links, graph and path")
     args = parser.parse_args(argv)
 
+    if args.planner == "gcs":
+        import systems.gcs_planner  # noqa: F401  (registers the Drake GCS planner)
     spec = load_map(args.map)
     options = {}
+    if args.planner not in ("aco", "improved-aco") and (args.iterations or args.ants):
+        raise ValueError("--iterations and --ants: only for the aco and improved-aco planners")
     if args.iterations is not None:
         options["iterations"] = args.iterations
     if args.ants is not None:

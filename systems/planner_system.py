@@ -9,6 +9,7 @@ from pydrake.common import RandomDistribution
 from pydrake.common.value import AbstractValue, Value
 from pydrake.systems.framework import LeafSystem
 
+import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
 from planning.maps import MapSpec
 from planning.planners import PLANNERS, PlanResult, plan
 from planning.errors import PlanningError

@@ -124,3 +124,13 @@ def test_ant_colony_json(planner):
 def test_bad_ant_count_exits_2():
     out = run(TEXTBOOK, "--planner", "aco", "--ants", "0")
     assert out.returncode == 2 and "ants: must be >= 1" in out.stderr
+
+
+def test_gcs_planner_json():
+    out = run(TEXTBOOK, "--planner", "gcs", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["planner"] == "gcs" and data["route"] == [8, 7, 6, 12, 13, 11]
+    assert data["length"] == pytest.approx(2 * math.hypot(0.4, 0.2) + math.hypot(0.4, 0.4)
+                                           + math.hypot(0.2, 0.1), abs=1e-6)
+    assert out.stderr == ""  # Drake's INFO logging is silenced
