@@ -205,3 +205,22 @@ def scaling_figure(scale: dict):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     return fig
+
+
+def ablation_figure(records: list, axis: str, values: Sequence):
+    """Box plots of time to goal, cross-track error and clearance for each value of one axis."""
+    from diagrams.ablation import METRICS
+
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(3.2 * len(METRICS), 3.0))
+    labels = [str(v) for v in values]
+    for ax, (key, label) in zip(axes, METRICS):
+        data = [[r["summary"][key] for r in records
+                 if r.get("ok") and r["axes"].get(axis) == v and r["summary"].get(key) is not None]
+                for v in values]
+        ax.boxplot([d if d else [np.nan] for d in data])
+        ax.set_xticks(range(1, len(labels) + 1), labels, rotation=20)
+        ax.set_title(label)
+        ax.grid(True, axis="y", alpha=0.3)
+    fig.suptitle(axis)
+    fig.tight_layout()
+    return fig
