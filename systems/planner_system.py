@@ -41,7 +41,7 @@ class PlannerSystem(LeafSystem):
     Args:
         spec: the map to plan on.
         planner: any name of :data:`planning.planners.PLANNERS`.
-        aco_options: overrides of the ant colony parameters.
+        aco_options: overrides of the ant colony parameters (used by the ant colonies only).
         default_seed: the seed when ``seed_draw`` is unconnected.
     """
 
@@ -76,8 +76,8 @@ class PlannerSystem(LeafSystem):
         return self._default_seed
 
     def _plan(self, context, state) -> None:
-        result = plan(self._spec, self._planner, seed=self.seed(context),
-                      aco_options=self._aco_options)
+        options = self._aco_options if self._planner in ("aco", "improved-aco") else None
+        result = plan(self._spec, self._planner, seed=self.seed(context), aco_options=options)
         result.graph = None  # keep the state small and copyable
         state.get_mutable_abstract_state(self._plan_index).set_value(result)
 
