@@ -34,6 +34,48 @@ def random_suite(counts=(5, 10, 20, 30, 40), seeds=(0, 1, 2), radii=(0.0, 0.03)
     return suite
 
 
+def route_optimum(graph, route: list[int], sweeps: int = 500) -> tuple[np.ndarray, float]:
+    """The shortest walk S -> P_1(Gamma_1) -> ... -> P_d(Gamma_d) -> T with Gamma_i in [0, 1].
+
+    This is what a perfect optimiser of the paper's solution space (one point
+    anywhere on each link of the Dijkstra route) would reach: the length is
+    convex in the Gammas, so coordinate descent, each coordinate minimised by
+    ternary search, converges to the optimum. Returns (path [m], length [m]).
+    """
+    start = np.asarray(graph.nodes[graph.start_node], dtype=float)
+    goal = np.asarray(graph.nodes[graph.goal_node], dtype=float)
+    links = [graph.links[k] for k in route]
+    p0 = np.array([link.p0 for link in links]).reshape(-1, 2)
+    d = np.array([np.subtract(link.p1, link.p0) for link in links]).reshape(-1, 2)
+    gamma = np.full(len(links), 0.5)
+
+    def point(i: int, g: float) -> np.ndarray:
+        return p0[i] + g * d[i]
+
+    def total() -> float:
+        pts = np.vstack([start, p0 + gamma[:, None] * d, goal])
+        return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+
+    best = total()
+    for _ in range(sweeps):
+        for i in range(len(links)):
+            a = start if i == 0 else point(i - 1, gamma[i - 1])
+            b = goal if i == len(links) - 1 else point(i + 1, gamma[i + 1])
+            lo, hi = 0.0, 1.0
+            for _ in range(60):  # ternary search on a convex function of one variable
+                m1, m2 = lo + (hi - lo) / 3, hi - (hi - lo) / 3
+                f1 = np.linalg.norm(point(i, m1) - a) + np.linalg.norm(point(i, m1) - b)
+                f2 = np.linalg.norm(point(i, m2) - a) + np.linalg.norm(point(i, m2) - b)
+                lo, hi = (lo, m2) if f1 <= f2 else (m1, hi)
+            gamma[i] = 0.5 * (lo + hi)
+        length = total()
+        if best - length < 1e-12:
+            best = min(best, length)
+            break
+        best = length
+    return np.vstack([start, p0 + gamma[:, None] * d, goal]), best
+
+
 def evaluate(spec: MapSpec, planners, aco_seeds: int) -> dict[str, Any]:
     """Run each planner on one map; compare with the exact (visibility) length.
 
@@ -43,6 +85,11 @@ def evaluate(spec: MapSpec, planners, aco_seeds: int) -> dict[str, Any]:
     """
     exact = plan(spec, "visibility").length
     out: dict[str, Any] = {"exact_length_m": exact, "planners": {}}
+    graph = build_maklink_graph(build_configuration_space(spec))
+    route, _ = dijkstra_route(graph)
+    corridor = route_optimum(graph, route)[1]
+    out["dijkstra_corridor_optimum_m"] = corridor
+    out["corridor_ratio"] = corridor / exact
     for name in planners:
         runs = []
         for seed in range(aco_seeds if name in SEEDED else 1):
@@ -107,7 +154,25 @@ def growth_exponent(x, y) -> float:
     return float(np.polyfit(lx, ly, 1)[0])
 
 
-def markdown(summary: dict[str, dict[str, float]], scale: dict[str, Any] | None) -> str:
+def corridor_summary(results: dict[str, dict[str, Any]]) -> dict[str, float]:
+    """How far the best point on each Dijkstra-route link is from the exact optimum, and
+    how far the ant colonies are from that corridor optimum."""
+    ratios = np.array([r["corridor_ratio"] for r in results.values()])
+    out = {"maps": len(ratios), "corridor_ratio_median": float(np.median(ratios)),
+           "corridor_ratio_p95": float(np.percentile(ratios, 95)),
+           "corridor_ratio_max": float(np.max(ratios)),
+           "maps_with_corridor_gap_over_1pct": int(np.sum(ratios > 1.01))}
+    for name in SEEDED:
+        within = [run["length_m"] / r["dijkstra_corridor_optimum_m"] for r in results.values()
+                  for run in r["planners"].get(name, []) if run["success"]]
+        if within:
+            out[f"{name}_over_corridor_median"] = float(np.median(within))
+            out[f"{name}_over_corridor_p95"] = float(np.percentile(within, 95))
+    return out
+
+
+def markdown(summary: dict[str, dict[str, float]], scale: dict[str, Any] | None,
+             corridor: dict[str, float] | None = None) -> str:
     """Tables of the planner summary and of the scaling."""
     lines = ["| planner | runs | success | collision-free | ratio median | ratio p95 | "
              "ratio max | time median [ms] | time p95 [ms] |",
@@ -117,6 +182,16 @@ def markdown(summary: dict[str, dict[str, float]], scale: dict[str, Any] | None)
                      f"{s['collision_free_rate']:.3f} | {s['ratio_median']:.4f} | "
                      f"{s['ratio_p95']:.4f} | {s['ratio_max']:.4f} | {s['time_median_ms']:.1f} | "
                      f"{s['time_p95_ms']:.1f} |")
+    if corridor:
+        lines += ["", f"Dijkstra corridor (best point on every link of the Dijkstra route) / exact, "
+                  f"over {corridor['maps']} maps: median {corridor['corridor_ratio_median']:.4f}, "
+                  f"p95 {corridor['corridor_ratio_p95']:.4f}, max "
+                  f"{corridor['corridor_ratio_max']:.4f}; "
+                  f"{corridor['maps_with_corridor_gap_over_1pct']} maps over 1 %.",
+                  "Ant colony / corridor optimum: " + ", ".join(
+                      f"{n} median {corridor[f'{n}_over_corridor_median']:.4f} "
+                      f"(p95 {corridor[f'{n}_over_corridor_p95']:.4f})"
+                      for n in SEEDED if f"{n}_over_corridor_median" in corridor) + "."]
     if scale:
         lines += ["", "| obstacles | " + " | ".join(f"{k} [ms]" for k in scale["median_time_s"])
                   + " |", "|---:|" + "---:|" * len(scale["median_time_s"])]

@@ -14,7 +14,14 @@ from pathlib import Path
 import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
 from diagrams.plotting import ratio_figure, save_figure, scaling_figure
 from diagrams.reports import REFERENCE_MAPS
-from planning.benchmark import evaluate, markdown, random_suite, scaling, summarise_planner
+from planning.benchmark import (
+    corridor_summary,
+    evaluate,
+    markdown,
+    random_suite,
+    scaling,
+    summarise_planner,
+)
 from planning.cli import ArgumentParser, run_main
 from planning.io import atomic_write_json, atomic_write_text
 from planning.maps import load_map
@@ -48,10 +55,12 @@ def main(argv=None) -> int:
     scale = None if args.no_scaling else scaling(
         counts=(5, 10, 20) if args.small else (5, 10, 20, 50, 100, 200),
         seeds=(0,) if args.small else (0, 1, 2))
+    corridor = corridor_summary(random_only)
     table = ("All maps:\n\n" + markdown(summary, None) + "\nRandom maps only:\n\n"
-             + markdown(summary_random, scale))
+             + markdown(summary_random, scale, corridor))
     atomic_write_json(out / "results.json", {"maps": results, "summary": summary,
                                              "summary_random": summary_random,
+                                             "corridor_random": corridor,
                                              "scaling": scale})
     atomic_write_text(out / "results.md", table)
     save_figure(ratio_figure(results, PLANNERS), out / "ratios.png")
