@@ -33,6 +33,7 @@ import numpy as np
 import yaml
 
 from diagrams.scenario import ScenarioError, load_scenario
+from planning.io import read_text
 
 METRICS = (
     ("time_to_goal_s", "time to goal [s]"),
@@ -96,9 +97,7 @@ def load_sweep(path: str | Path) -> Sweep:
     """
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SweepError(f"sweep file not found: {path}") from None
+        data = yaml.safe_load(read_text(path, "sweep file", SweepError))
     except yaml.YAMLError as e:
         raise SweepError(f"sweep file {path}: not valid YAML ({' '.join(str(e).split())})") \
             from None

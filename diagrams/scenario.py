@@ -25,17 +25,17 @@ uninflated map) are not used.
 
 import dataclasses
 import math
-from pathlib import Path
 import types
 import typing
+from pathlib import Path
 from typing import Any, Optional
 
 import yaml
-
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
 from planning.aco import AcoParameters
+from planning.io import read_text
 from planning.maps import MapSpec, load_map, parse_map
 from planning.planners import PLANNERS
 from systems.allocation import JetParameters
@@ -196,12 +196,7 @@ def load_scenario(path: str | Path | None = None, overrides: str = "",
     base = Path.cwd()
     if path is not None:
         path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise ScenarioError(f"scenario file not found: {path}") from None
-        except OSError as e:
-            raise ScenarioError(f"scenario file {path}: cannot be read ({e.strerror})") from None
+        text = read_text(path, "scenario file", ScenarioError)
         scenario = _load_text(text, scenario, f"scenario file {path}")
         base = path.resolve().parent
     if overrides:

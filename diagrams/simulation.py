@@ -36,9 +36,9 @@ from systems.ideal_sensor import IdealSensor
 from systems.land_plant import LandPlant
 from systems.ndi_sensor import NdiSensor
 from systems.planner_system import PlannerSystem
-from systems.waypoint_controller import WaypointController
 from systems.water_current import WaterCurrent
 from systems.water_plant import WaterPlant
+from systems.waypoint_controller import WaypointController
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "psi", "u", "v", "r", "x_meas", "y_meas", "psi_meas",
                       "valid", "jet_1", "jet_2", "jet_3", "jet_4")

@@ -11,6 +11,16 @@ from pathlib import Path
 from typing import Any, Callable
 
 
+def read_text(path: str | os.PathLike, what: str, error: type[ValueError]) -> str:
+    """Read a UTF-8 file; a missing or unreadable file raises ``error`` naming ``what``."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(f"{what} not found: {path}") from None
+    except OSError as e:
+        raise error(f"{what} {path}: cannot be read ({e.strerror})") from None
+
+
 def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
     """Call ``write(tmp_path)`` to produce the file, then rename it onto ``path``.
 

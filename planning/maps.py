@@ -39,6 +39,7 @@ from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 from shapely.ops import unary_union
 
 from planning.errors import MapError
+from planning.io import read_text
 
 Point2 = tuple[float, float]
 
@@ -231,12 +232,7 @@ def load_map(path: str | Path) -> MapSpec:
         MapError: when the file is missing, is not YAML, or holds a bad map.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise MapError(f"map file not found: {path}") from None
-    except OSError as e:
-        raise MapError(f"map file {path}: cannot be read ({e.strerror})") from None
+    text = read_text(path, "map file", MapError)
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as e:

@@ -3,8 +3,9 @@
 Obstacles are placed one at a time at uniform random centres and kept when they
 stay clear of the walls, the start, the goal and every obstacle placed before
 (by ``gap`` metres beyond the robot radius, measured with round corners; the
-mitred spikes of the configuration space may still merge sharp obstacles). Convex obstacles are random polygons inscribed in a
-circle; non-convex ones are star-shaped polygons with alternating radii. The
+mitred corners of the configuration space may still merge close obstacles).
+Convex obstacles are random polygons inscribed in a circle; non-convex ones are
+star-shaped polygons with alternating radii. The
 same arguments always give the same map, and the goal is always reachable: a
 layout whose configuration space parts start from goal is drawn again.
 """

@@ -33,12 +33,11 @@ from pydrake.solvers import (
     LinearConstraint,
     LinearEqualityConstraint,
 )
+from shapely.geometry import Point as ShapelyPoint
 
 from planning.errors import NoPathError, PlanningError
 from planning.maklink import MaklinkGraph
 from planning.planners import register_planner
-from shapely.geometry import Point as ShapelyPoint
-
 
 # Drake logs each rounding step at INFO; keep the planners' output quiet.
 logging.getLogger("drake").setLevel(logging.WARNING)

@@ -5,10 +5,10 @@ import dataclasses
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
 
 from systems.allocation import JetParameters, allocation_matrix
 from systems.hydrodynamics import SphereParameters, terminal_speed, terminal_yaw_rate
+from systems.plant_base import PlanarPlant
 
 
 @dataclasses.dataclass
@@ -42,7 +42,7 @@ def gait_command(sphere: SphereParameters, land: LandParameters, wrench: np.ndar
             float(np.clip(r_cmd, -land.max_turn_rate, land.max_turn_rate)))
 
 
-class LandPlant(LeafSystem):
+class LandPlant(PlanarPlant):
     """Kinematic crawling model with speed and turn-rate limits and a first-order response.
 
     Continuous state (5): (x, y, psi) [m, m, rad], surge speed u [m/s], turn rate r
@@ -65,46 +65,14 @@ class LandPlant(LeafSystem):
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters, land: LandParameters,
                  initial_pose=(0.0, 0.0, 0.0)):
-        super().__init__()
+        super().__init__(5, initial_pose)
         self._sphere = sphere
         self._jets = jets
         self._land = land
         self._B = allocation_matrix(jets)
-        self._jet_port = self.DeclareVectorInputPort("jet_thrusts", 4)
-        self._current_port = self.DeclareVectorInputPort("current", 2)
-        initial = np.zeros(5)
-        initial[:3] = initial_pose
-        self.DeclareContinuousState(BasicVector(initial), 0, 0, 5)
-        ticket = {self.xc_ticket()}
-        self._state_port = self.DeclareVectorOutputPort("state", 6, self._calc_state,
-                                                        prerequisites_of_calc=ticket)
-        self._pose_port = self.DeclareVectorOutputPort("pose", 3, self._calc_pose,
-                                                       prerequisites_of_calc=ticket)
 
-    def get_jet_thrusts_input_port(self):
-        return self._jet_port
-
-    def get_current_input_port(self):
-        return self._current_port
-
-    def get_state_output_port(self):
-        return self._state_port
-
-    def get_pose_output_port(self):
-        return self._pose_port
-
-    def set_pose(self, context, pose) -> None:
-        """Set (x, y, psi) in a context, at rest."""
-        x = np.zeros(5)
-        x[:3] = pose
-        context.SetContinuousState(x)
-
-    def _calc_state(self, context, output) -> None:
-        x = context.get_continuous_state_vector().CopyToVector()
-        output.SetFromVector([x[0], x[1], x[2], x[3], 0.0, x[4]])
-
-    def _calc_pose(self, context, output) -> None:
-        output.SetFromVector(context.get_continuous_state_vector().CopyToVector()[:3])
+    def state_vector(self, x: np.ndarray) -> np.ndarray:
+        return np.array([x[0], x[1], x[2], x[3], 0.0, x[4]])
 
     def DoCalcTimeDerivatives(self, context, derivatives_out) -> None:
         x = context.get_continuous_state_vector().CopyToVector()

@@ -10,9 +10,9 @@ from pydrake.common.value import AbstractValue, Value
 from pydrake.systems.framework import LeafSystem
 
 import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
+from planning.errors import PlanningError
 from planning.maps import MapSpec
 from planning.planners import PLANNERS, PlanResult, plan
-from planning.errors import PlanningError
 
 
 def seed_from_uniform(u: float) -> int:
