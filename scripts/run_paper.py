@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
 from diagrams.plotting import plan_figure, save_figure
 from diagrams.reports import REFERENCE_MAPS, write_reproduction
 from planning.cli import ArgumentParser, run_main
