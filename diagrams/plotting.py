@@ -37,6 +37,7 @@ PATH_STYLES = {
     "aco": dict(color="tab:blue", linestyle="-", linewidth=1.4),
     "improved-aco": dict(color="tab:red", linestyle="-", linewidth=1.8),
     "visibility": dict(color="black", linestyle=":", linewidth=1.4),
+    "gcs": dict(color="tab:green", linestyle="-.", linewidth=1.4),
 }
 
 
