@@ -19,6 +19,17 @@ class ArgumentParser(argparse.ArgumentParser):
         fail(f"{self.prog}: {message}")
 
 
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number >= 1 (a bad one is a one-line error, exit 2)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
 def fail(message: str) -> NoReturn:
     """Print one line to stderr and exit 2."""
     line = " ".join(str(message).split())

@@ -12,20 +12,18 @@ Writes DIR/summary.json, DIR/summary.md and DIR/box_<axis>.png. Bad input exits 
 import time
 from pathlib import Path
 
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, positive_int, run_main
 
 
 def main(argv=None) -> int:
     parser = ArgumentParser(prog="ablate.py", description=__doc__.splitlines()[0])
     parser.add_argument("sweep", help="sweep file (YAML)")
     parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--workers", type=int, default=2, help="local worker processes (>= 1)")
+    parser.add_argument("--workers", type=positive_int, default=2, help="local worker processes (>= 1)")
     parser.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://host:8786")
     parser.add_argument("--resume", action="store_true", help="continue DIR/runs.jsonl")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
-    if args.workers < 1:
-        raise ValueError(f"--workers: must be >= 1, got {args.workers}")
 
     from diagrams.ablation import load_sweep, local_executor, markdown, run_sweep, summarise
     from diagrams.plotting import ablation_figure, save_figure

@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 from diagrams.ablation import load_sweep, local_executor, run_sweep
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -20,10 +20,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def main(argv=None) -> int:
     parser = ArgumentParser(prog="bench_ablation.py", description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--runs", type=int, default=100, help="closed-loop runs (>= 1)")
+    parser.add_argument("--runs", type=positive_int, default=100, help="closed-loop runs (>= 1)")
     args = parser.parse_args(argv)
-    if args.runs < 1:
-        raise ValueError(f"--runs: must be >= 1, got {args.runs}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     sweep_file = out / "bench-sweep.yaml"

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json
 from planning.maps import load_map
 from planning.planners import plan
@@ -27,7 +27,7 @@ TEXTBOOK = ROOT / "data" / "maps" / "textbook-map.yaml"
 def main(argv=None) -> int:
     parser = ArgumentParser(prog="bench_aco.py", description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--seeds", type=int, default=30, help="number of seeds")
+    parser.add_argument("--seeds", type=positive_int, default=30, help="number of seeds")
     args = parser.parse_args(argv)
     spec = load_map(TEXTBOOK)
     exact = plan(spec, "visibility").length

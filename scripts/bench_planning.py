@@ -22,7 +22,7 @@ from planning.benchmark import (
     scaling,
     summarise_planner,
 )
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json, atomic_write_text
 from planning.maps import load_map
 
@@ -33,11 +33,9 @@ def main(argv=None) -> int:
     parser = ArgumentParser(prog="bench_planning.py", description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--small", action="store_true", help="a small suite (for tests)")
-    parser.add_argument("--aco-seeds", type=int, default=10, help="seeds per ant colony (>= 1)")
+    parser.add_argument("--aco-seeds", type=positive_int, default=10, help="seeds per ant colony (>= 1)")
     parser.add_argument("--no-scaling", action="store_true", help="skip the scaling study")
     args = parser.parse_args(argv)
-    if args.aco_seeds < 1:
-        raise ValueError(f"--aco-seeds: must be >= 1, got {args.aco_seeds}")
     out = Path(args.out)
     suite = {name: load_map(path) for name, path in REFERENCE_MAPS.items()}
     if args.small:

@@ -17,7 +17,7 @@ import numpy as np
 
 from diagrams.scenario import load_scenario
 from diagrams.simulation import run
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -27,10 +27,8 @@ SCENARIOS = sorted((ROOT / "scenarios").glob("paper-*.yaml"))
 def main(argv=None) -> int:
     parser = ArgumentParser(prog="bench_simulation.py", description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--repeats", type=int, default=3, help="runs per scenario (>= 1)")
+    parser.add_argument("--repeats", type=positive_int, default=3, help="runs per scenario (>= 1)")
     args = parser.parse_args(argv)
-    if args.repeats < 1:
-        raise ValueError(f"--repeats: must be >= 1, got {args.repeats}")
     rows = {}
     for path in SCENARIOS:
         factors, sim, wall = [], [], []

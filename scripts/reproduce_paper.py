@@ -13,13 +13,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from diagrams.reports import write_reproduction
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, positive_int, run_main
 
 
 def main(argv=None) -> int:
     parser = ArgumentParser(prog="reproduce_paper.py", description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--seeds", type=int, default=30, help="seeds per optimiser (>= 1)")
+    parser.add_argument("--seeds", type=positive_int, default=30, help="seeds per optimiser (>= 1)")
     args = parser.parse_args(argv)
     table = write_reproduction(Path(args.out), args.seeds)
     print(table)

@@ -17,7 +17,7 @@ from pathlib import Path
 import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
 from diagrams.plotting import plan_figure, save_figure
 from diagrams.reports import REFERENCE_MAPS, write_reproduction
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
@@ -48,7 +48,7 @@ def main(argv=None) -> int:
     parser = ArgumentParser(prog="run_paper.py", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="out", help="output folder")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the plans")
-    parser.add_argument("--seeds", type=int, default=30, help="seeds of the reproduction")
+    parser.add_argument("--seeds", type=positive_int, default=30, help="seeds of the reproduction")
     args = parser.parse_args(argv)
     out = Path(args.out)
     print("== Planning the reference maps")

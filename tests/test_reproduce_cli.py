@@ -26,7 +26,7 @@ def test_reproduce_script_writes_everything(tmp_path):
 def test_reproduce_script_refuses_zero_seeds(tmp_path):
     out = subprocess.run([sys.executable, str(ROOT / "scripts" / "reproduce_paper.py"),
                           "--out", str(tmp_path), "--seeds", "0"], capture_output=True, text=True)
-    assert out.returncode == 2 and "seeds: must be >= 1" in out.stderr
+    assert out.returncode == 2 and "--seeds: must be >= 1" in out.stderr
 
 
 @pytest.mark.parametrize("bad", ["--nope"])
