@@ -195,7 +195,8 @@ class _Corner:
             self.offsets.sort()
 
 
-def _corners(free) -> list[_Corner]:
+def free_space_corners(free) -> list[_Corner]:
+    """Every boundary vertex of free space with its free-space angle (and sectors cut so far)."""
     corners = []
     components = [free] if isinstance(free, Polygon) else list(free.geoms)
     for component in components:
@@ -227,7 +228,7 @@ def construct_free_links(cspace: ConfigurationSpace) -> list[tuple[tuple[float, 
     """
     free = cspace.free
     shapely.prepare(free)
-    corners = _corners(free)
+    corners = free_space_corners(free)
     by_xy: dict[tuple[float, float], list[_Corner]] = {}
     for c in corners:
         by_xy.setdefault((float(c.xy[0]), float(c.xy[1])), []).append(c)

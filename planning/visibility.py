@@ -15,7 +15,7 @@ import numpy as np
 import shapely
 
 from planning.graph_search import dijkstra
-from planning.maklink import _corners
+from planning.maklink import free_space_corners
 from planning.maps import ConfigurationSpace
 
 _GRAZE = 1e-9  # [m]
@@ -23,7 +23,7 @@ _GRAZE = 1e-9  # [m]
 
 def visibility_nodes(cspace: ConfigurationSpace) -> np.ndarray:
     """Reflex vertices of free space, then S, then T, as an (k + 2) x 2 array [m]."""
-    reflex = [c.xy for c in _corners(cspace.free) if c.span > math.pi + 1e-9]
+    reflex = [c.xy for c in free_space_corners(cspace.free) if c.span > math.pi + 1e-9]
     reflex = np.unique(np.array(reflex).reshape(-1, 2), axis=0)
     return np.vstack([reflex, cspace.map.start, cspace.map.goal])
 
