@@ -3,7 +3,9 @@
     python scripts/bench_simulation.py --out DIR [--repeats 3]
 
 The real-time factor is simulated seconds per wall-clock second of
-``Simulator.AdvanceTo``; planning (the initialisation event) is excluded. The
+``Simulator.AdvanceTo``; planning (the initialisation event) is excluded. It
+reports the median and the best of the repeats: on a shared machine the best is
+the steadier figure of what the code costs. The
 target is >= 100 on the paper's water scenario. Writes DIR/bench_simulation.json
 and prints a table; also profiles one water run and lists what dominates.
 """
@@ -39,6 +41,7 @@ def main(argv=None) -> int:
             sim.append(summary["sim_time_s"])
             wall.append(summary["wall_time_s"])
         rows[path.stem] = {"median_real_time_factor": float(np.median(factors)),
+                           "best_real_time_factor": float(np.max(factors)),
                            "sim_time_s": float(np.median(sim)),
                            "median_wall_time_s": float(np.median(wall))}
     water = ROOT / "scenarios" / "paper-textbook-water.yaml"
@@ -50,10 +53,10 @@ def main(argv=None) -> int:
     atomic_write_json(Path(args.out) / "bench_simulation.json",
                       {"scenarios": rows, "target_water_real_time_factor": 100.0,
                        "profile_top": text.getvalue().splitlines()[-12:]})
-    print(f"{'scenario':<40} {'sim [s]':>8} {'wall [s]':>9} {'RTF':>7}")
+    print(f"{'scenario':<40} {'sim [s]':>8} {'wall [s]':>9} {'RTF median':>11} {'RTF best':>9}")
     for name, r in rows.items():
         print(f"{name:<40} {r['sim_time_s']:>8.1f} {r['median_wall_time_s']:>9.3f} "
-              f"{r['median_real_time_factor']:>7.0f}")
+              f"{r['median_real_time_factor']:>11.0f} {r['best_real_time_factor']:>9.0f}")
     print("\nwhere the time goes (one water run, profiled):")
     print("\n".join(text.getvalue().splitlines()[-12:]))
     return 0

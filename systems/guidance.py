@@ -7,6 +7,8 @@
   e the cross-track error (positive to the left of the segment). The active
   waypoint advances when the robot is within the acceptance radius of it or has
   passed it along the segment (circle of acceptance, Fossen 2021, eq. 12.67).
+  The controller grows that radius to speed * ``anticipation_time`` so that a
+  slow-to-steer sphere starts its turn before the corner.
 - Estimator: an alpha-beta (g-h) filter on (x, y, psi) per controller tick; it
   predicts with the estimated velocity and, when a measurement is valid,
   corrects with gains (alpha, beta). Body velocities follow by rotating the
@@ -33,6 +35,8 @@ class ControllerParameters:
     period: float = 0.02  # update period [s] (50 Hz)
     lookahead: float = 0.12  # LOS lookahead distance Delta [m]
     acceptance_radius: float = 0.04  # waypoint circle of acceptance [m]
+    anticipation_time: float = 1.0  # the circle grows to speed * this, to turn early [s];
+    # about the sphere's translational time constant (m + a) / K_V = 1.15 s
     cruise_speed: float = 0.10  # desired speed on the path [m/s]
     braking_deceleration: float = 0.02  # a_brake of the stopping profile [m/s^2]
     min_corner_fraction: float = 0.25  # least corner speed, as a fraction of cruise [-]

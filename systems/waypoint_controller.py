@@ -127,7 +127,8 @@ class WaypointController(LeafSystem):
         if estimate[6] > 0.5 and len(path) >= 2 and reached < 0.5:
             x, y, psi, vx, vy, r = map(float, estimate[:6])
             position = (x, y)
-            index = advance_waypoint(path, index, position, p.acceptance_radius)
+            radius = max(p.acceptance_radius, math.hypot(vx, vy) * p.anticipation_time)
+            index = advance_waypoint(path, index, position, radius)
             goal = path[-1]
             distance = math.hypot(goal[0] - x, goal[1] - y)
             if distance <= p.goal_tolerance and math.hypot(vx, vy) <= p.stop_speed:
