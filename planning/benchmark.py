@@ -5,17 +5,16 @@ registered. ``scripts/bench_planning.py`` writes the files and figures.
 """
 
 import math
-import time
 from typing import Any
 
 import numpy as np
 
-from planning.aco import AcoParameters, optimise_route
 from planning.errors import PlanningError
 from planning.maklink import build_maklink_graph
 from planning.maps import MapSpec, build_configuration_space, path_clearance, path_collides
 from planning.planners import dijkstra_route, plan
 from planning.random_maps import random_map
+from planning.reproduction import stage_times
 
 SEEDED = ("aco", "improved-aco")
 
@@ -132,16 +131,10 @@ def scaling(counts=(5, 10, 20, 50, 100, 200), seeds=(0, 1, 2)) -> dict[str, Any]
     for n in counts:
         per_seed = {k: [] for k in stages}
         for seed in seeds:
-            spec = random_map(7000 + 10 * n + seed, n)
-            t0 = time.perf_counter()
-            graph = build_maklink_graph(build_configuration_space(spec))
-            t1 = time.perf_counter()
-            route, _ = dijkstra_route(graph)
-            t2 = time.perf_counter()
-            optimise_route(graph, route, AcoParameters(), improved=True, seed=seed)
-            t3 = time.perf_counter()
-            for k, v in zip(stages, (t1 - t0, t2 - t1, t3 - t2)):
-                per_seed[k].append(v)
+            t = stage_times(random_map(7000 + 10 * n + seed, n), seed=seed)
+            per_seed["maklink"].append(t["cspace_s"] + t["maklink_s"])
+            per_seed["dijkstra"].append(t["dijkstra_s"])
+            per_seed["aco"].append(t["aco_s"])
         for k in stages:
             stages[k].append(float(np.median(per_seed[k])))
     exponents = {k: growth_exponent(counts, v) for k, v in stages.items()}

@@ -117,11 +117,6 @@ class JetAllocator:
         return np.array([min(max(t, 0.0), max_thrust) for t in thrusts])
 
 
-def allocate(B: np.ndarray, wrench: np.ndarray, max_thrust: float) -> np.ndarray:
-    """Non-negative jet thrusts for ``wrench`` within [0, max_thrust]; see :class:`JetAllocator`."""
-    return JetAllocator(B).allocate(wrench, max_thrust)
-
-
 def _nonnegative_least_squares(B: np.ndarray, w: np.ndarray, start: np.ndarray) -> np.ndarray:
     x = np.maximum(start, 0.0)
     step = 1.0 / max(np.linalg.norm(B, 2) ** 2, 1e-12)

@@ -149,13 +149,6 @@ def alpha_beta_update(pose: np.ndarray, rate: np.ndarray, measured: np.ndarray, 
     return new_pose, new_rate
 
 
-def body_velocity(psi: float, world_rate: np.ndarray) -> np.ndarray:
-    """(u, v, r) from world-frame rates (x_dot, y_dot, psi_dot)."""
-    c, s = math.cos(psi), math.sin(psi)
-    return np.array([c * world_rate[0] + s * world_rate[1],
-                     -s * world_rate[0] + c * world_rate[1], world_rate[2]])
-
-
 def corner_speed(p: ControllerParameters, waypoints, index: int) -> float:
     """Speed [m/s] at which to pass waypoint ``index``: zero at the goal, slower at sharp turns."""
     if index >= len(waypoints) - 1:
@@ -169,15 +162,14 @@ def corner_speed(p: ControllerParameters, waypoints, index: int) -> float:
     return p.cruise_speed * max(p.min_corner_fraction, cos_turn)
 
 
-def desired_speed(p: ControllerParameters, distance_to_goal: float, heading_error: float,
+def desired_speed(p: ControllerParameters, distance_to_goal: float,
                   distance_to_waypoint: float = math.inf, waypoint_speed: float = math.inf
                   ) -> float:
-    """Surge speed [m/s]: cruise, braking to the waypoint's corner speed and to zero at the goal,
-    slowed by the heading error."""
+    """Speed [m/s]: cruise, braking to the waypoint's corner speed and to zero at the goal."""
     braking = math.sqrt(2.0 * p.braking_deceleration * max(distance_to_goal, 0.0))
     corner = math.sqrt(min(waypoint_speed, p.cruise_speed) ** 2
                        + 2.0 * p.braking_deceleration * max(distance_to_waypoint, 0.0))
-    return min(p.cruise_speed, braking, corner) * max(0.0, math.cos(heading_error))
+    return min(p.cruise_speed, braking, corner)
 
 
 def path_remaining(waypoints: np.ndarray, index: int, position: np.ndarray) -> float:

@@ -13,7 +13,6 @@ from systems.guidance import (
     ControllerParameters,
     advance_waypoint,
     alpha_beta_update,
-    body_velocity,
     corner_speed,
     desired_speed,
     heading_for_force,
@@ -147,17 +146,16 @@ class WaypointController(LeafSystem):
                     else:
                         course, _ = los_course(path, index, position, p.lookahead)
                     to_waypoint = math.hypot(path[index][0] - x, path[index][1] - y)
-                    u_d = desired_speed(p, distance, 0.0, to_waypoint,
+                    u_d = desired_speed(p, distance, to_waypoint,
                                         corner_speed(p, path, index))
                 desired = (u_d * math.cos(course), u_d * math.sin(course))
                 force = translation_force(self._drag, p.velocity_kp, desired, (vx, vy))
                 psi_d = heading_for_force(force, psi, p.force_deadband)
                 c, s_ = math.cos(psi), math.sin(psi)
-                yaw_rate = body_velocity(psi, estimate[3:6])[2]
                 wrench = (
                     c * force[0] + s_ * force[1],
                     -s_ * force[0] + c * force[1],
-                    p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * yaw_rate,
+                    p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * r,
                 )
                 thrusts = self._allocator.allocate(wrench, self._jets.max_thrust)
         discrete_state.get_mutable_vector(self._estimate_index).SetFromVector(estimate)

@@ -55,13 +55,13 @@ def test_alpha_beta_filter_locks_onto_constant_velocity():
 
 def test_speed_profile():
     p = ControllerParameters()  # cruise 0.1 m/s, a_brake 0.02 m/s^2
-    assert desired_speed(p, 5.0, 0.0) == pytest.approx(0.1)
+    assert desired_speed(p, 5.0) == pytest.approx(0.1)
     # sqrt(2 * 0.02 * 0.1) = 0.0632 m/s at 0.1 m from the goal.
-    assert desired_speed(p, 0.1, 0.0) == pytest.approx(math.sqrt(0.004))
-    assert desired_speed(p, 0.0, 0.0) == 0.0
+    assert desired_speed(p, 0.1) == pytest.approx(math.sqrt(0.004))
+    assert desired_speed(p, 0.0) == 0.0
     # A 90 deg corner: pass it at the floor, 25 % of cruise.
     assert corner_speed(p, WP, 1) == pytest.approx(0.025)
-    assert desired_speed(p, 5.0, 0.0, 0.0, 0.025) == pytest.approx(0.025)
+    assert desired_speed(p, 5.0, 0.0, 0.025) == pytest.approx(0.025)
 
 
 def test_force_and_heading():
