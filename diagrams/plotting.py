@@ -38,6 +38,9 @@ PATH_STYLES = {
     "improved-aco": dict(color="tab:red", linestyle="-", linewidth=1.8),
     "visibility": dict(color="black", linestyle=":", linewidth=1.4),
     "gcs": dict(color="tab:green", linestyle="-.", linewidth=1.4),
+    # An ant colony with local search: its grid walk and the polished walk.
+    "grid walk": dict(color="tab:blue", linestyle="--", linewidth=1.2, marker="o", markersize=2.5),
+    "polished": dict(color="tab:red", linestyle="-", linewidth=1.8),
 }
 
 
@@ -183,11 +186,11 @@ def trajectory_figure(spec: MapSpec, waypoints: np.ndarray, trajectory: np.ndarr
 
 def ratio_figure(results: dict, planners: Sequence[str]):
     """Box plots of path length / exact optimum per planner over a benchmark suite."""
-    fig, ax = plt.subplots(figsize=(5.0, 3.2))
+    fig, ax = plt.subplots(figsize=(max(5.0, 0.75 * len(planners)), 3.2))
     data = [[run["ratio"] for r in results.values() for run in r["planners"].get(p, [])
              if run["success"]] for p in planners]
     ax.boxplot(data, showfliers=True)
-    ax.set_xticks(range(1, len(planners) + 1), planners)
+    ax.set_xticks(range(1, len(planners) + 1), planners, rotation=30, ha="right")
     ax.set_ylabel("length / exact optimum [-]")
     ax.axhline(1.0, color="black", linestyle=":", linewidth=1)
     ax.grid(True, axis="y", alpha=0.3)

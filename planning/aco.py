@@ -50,7 +50,8 @@ Interpretations of the paper, applied consistently:
 
 import dataclasses
 import math
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, Callable
 
 import numpy as np
 
@@ -58,6 +59,10 @@ from planning.errors import ParameterError
 from planning.maklink import MaklinkGraph
 
 _MIN_DISTANCE = 1e-9  # [m], floor of the eq. 8 distance
+#: Local search modes of :class:`AcoParameters` (see :mod:`planning.local_search`).
+LOCAL_SEARCH_MODES = ("none", "best", "iteration")
+#: Upper limit of ``AcoParameters.routes``.
+MAX_ROUTES = 100
 
 
 @dataclasses.dataclass
@@ -84,6 +89,13 @@ class AcoParameters:
             this many iterations. Ours: 50.
         step_length: division length of eq. 3 [m] (the paper's second "alpha").
             Ours: 0.05 m (2.5 % of the paper's field).
+        local_search: ``none`` (the paper), ``best`` (polish the final best walk to
+            the continuous optimum on its links) or ``iteration`` (polish each
+            iteration's best walk and deposit on the grid points nearest the
+            polished crossings). Ours; see :mod:`planning.local_search`.
+        routes: polish the k shortest network-graph routes (Yen) and run the colony
+            on the best; 1 is the Dijkstra route alone (the paper). Needs a local
+            search. Ours; 5 is the suggested value.
 
     Q and step_length were chosen from a small sweep (Q in {1, 0.01} m, step in
     {0.01, 0.02, 0.05} m) on the two reference maps and 12 seeded random maps;
@@ -101,6 +113,8 @@ class AcoParameters:
     iterations: int = 100
     stall_iterations: int = 50
     step_length: float = 0.05
+    local_search: str = "none"
+    routes: int = 1
 
     def __post_init__(self) -> None:
         def number(name: str) -> float:
@@ -129,6 +143,15 @@ class AcoParameters:
         integer("ants", 1)
         integer("iterations", 1)
         integer("stall_iterations", 1)
+        if self.local_search not in LOCAL_SEARCH_MODES:
+            raise ParameterError(f"local_search: expected one of {', '.join(LOCAL_SEARCH_MODES)}, "
+                                 f"got {self.local_search!r}")
+        integer("routes", 1)
+        if self.routes > MAX_ROUTES:
+            raise ParameterError(f"routes: must be <= {MAX_ROUTES}, got {self.routes}")
+        if self.routes > 1 and self.local_search == "none":
+            raise ParameterError(f"routes: {self.routes} routes are compared by their polished "
+                                 "length, so they need local_search best or iteration")
 
     @classmethod
     def from_options(cls, options: dict[str, Any]) -> "AcoParameters":
@@ -245,6 +268,8 @@ def optimise_route(
     *,
     improved: bool,
     seed: int | np.random.Generator = 0,
+    elite: Callable[[list[float]], tuple[Sequence[float], float]] | None = None,
+    elite_weight: float = 1.0,
 ) -> AcoResult:
     """Optimise one point on each free link of ``route`` (Steps 1-13 of the paper).
 
@@ -254,9 +279,15 @@ def optimise_route(
         parameters: ant colony parameters (defaults: the paper's).
         improved: the improved optimiser (eqs. 12-16) if True, else the traditional one.
         seed: seed of a ``numpy.random.Generator`` (or the generator itself).
+        elite: local search of each iteration (ours, not the paper's): called with the
+            Gammas of the iteration's best walk, it returns the Gammas and length [m]
+            of an improved walk; the grid point nearest each of its Gammas then gets
+            the deposit of ``elite_weight`` ants of that length, Q / L (eq. 11), in the
+            same global update. None: the paper's update.
+        elite_weight: how many ants the elite walk deposits as.
 
     Returns:
-        The best walk found and its convergence history.
+        The best walk found on the grid and its convergence history.
     """
     p = parameters or AcoParameters()
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
@@ -301,6 +332,7 @@ def optimise_route(
     iteration_best: list[float] = []
     iteration_worst: list[float] = []
     stall = 0
+    best_elite = math.inf
     m = p.ants
     for t in range(1, p.iterations + 1):
         choice = np.zeros((m, d), dtype=int)
@@ -324,15 +356,24 @@ def optimise_route(
             best_length = float(lengths[kb])
             best_choice = choice[kb].copy()
             best_iteration = t
-            stall = 0
+            stall = 0 if elite is None else stall + 1
         else:
             stall += 1
         history.append(best_length)
 
         rho_g = evaporation_schedule(p.rho, t, p.iterations) if improved else p.rho
         deposit = p.q / lengths
+        if elite is not None:
+            # With a local search the best solution is the best polished walk: the
+            # Step 13 stall rule watches it instead of the grid walk.
+            elite_gammas, elite_length = elite([float(gammas[i][choice[kb, i]]) for i in range(d)])
+            elite_points = [min(n, max(0, int(round(g * n)))) for g, n in zip(elite_gammas, counts)]
+            if elite_length < best_elite - 1e-12:
+                best_elite, stall = float(elite_length), 0
         for i in range(d):
             delta_tau = np.bincount(choice[:, i], weights=deposit, minlength=len(tau[i]))
+            if elite is not None:
+                delta_tau[elite_points[i]] += elite_weight * p.q / elite_length
             tau[i] *= 1.0 - rho_g  # eqs. 10 / 13
             tau[i] += rho_g * delta_tau
             if improved:

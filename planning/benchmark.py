@@ -16,7 +16,13 @@ from planning.planners import dijkstra_route, plan
 from planning.random_maps import random_map
 from planning.reproduction import stage_times
 
-SEEDED = ("aco", "improved-aco")
+#: Benchmark rows that are a planner with options: name -> (planner, ant colony options).
+VARIANTS = {
+    "aco+ls": ("aco", {"local_search": "iteration"}),
+    "improved-aco+ls": ("improved-aco", {"local_search": "iteration"}),
+    "improved-aco+ls+routes": ("improved-aco", {"local_search": "iteration", "routes": 5}),
+}
+SEEDED = ("aco", "improved-aco", *VARIANTS)
 
 
 def random_suite(counts=(5, 10, 20, 30, 40), seeds=(0, 1, 2), radii=(0.0, 0.03)
@@ -92,15 +98,20 @@ def evaluate(spec: MapSpec, planners, aco_seeds: int) -> dict[str, Any]:
     for name in planners:
         runs = []
         for seed in range(aco_seeds if name in SEEDED else 1):
+            planner, options = VARIANTS.get(name, (name, None))
             try:
-                r = plan(spec, name, seed=seed)
+                r = plan(spec, planner, seed=seed, aco_options=options)
             except PlanningError as e:
                 runs.append({"success": False, "collision_free": False, "error": str(e)})
                 continue
             free = (not path_collides(spec, r.path, tolerance=1e-6)
                     and path_clearance(spec, r.path) >= spec.robot_radius - 1e-4)
-            runs.append({"success": True, "collision_free": bool(free), "length_m": r.length,
-                         "ratio": r.length / exact, "time_s": r.time_s})
+            run = {"success": True, "collision_free": bool(free), "length_m": r.length,
+                   "ratio": r.length / exact, "time_s": r.time_s}
+            if r.length_before_polish is not None:
+                run["length_before_polish_m"] = r.length_before_polish
+                run["ratio_before_polish"] = r.length_before_polish / exact
+            runs.append(run)
         out["planners"][name] = runs
     return out
 
@@ -111,7 +122,10 @@ def summarise_planner(results: dict[str, dict[str, Any]], name: str) -> dict[str
     ok = [run for run in runs if run["success"]]
     ratios = np.array([run["ratio"] for run in ok]) if ok else np.array([math.nan])
     times = np.array([run["time_s"] for run in ok]) if ok else np.array([math.nan])
+    before = [run["ratio_before_polish"] for run in ok if "ratio_before_polish" in run]
+    extra = {"ratio_before_polish_median": float(np.median(before))} if before else {}
     return {
+        **extra,
         "runs": len(runs),
         "success_rate": len(ok) / len(runs) if runs else math.nan,
         "collision_free_rate": sum(run["collision_free"] for run in runs) / len(runs)
@@ -175,6 +189,12 @@ def markdown(summary: dict[str, dict[str, float]], scale: dict[str, Any] | None,
                      f"{s['collision_free_rate']:.3f} | {s['ratio_median']:.4f} | "
                      f"{s['ratio_p95']:.4f} | {s['ratio_max']:.4f} | {s['time_median_ms']:.1f} | "
                      f"{s['time_p95_ms']:.1f} |")
+    polished = {n: s for n, s in summary.items() if "ratio_before_polish_median" in s}
+    if polished:
+        lines += ["", "Local search, median ratio to exact of the colony's grid walk before the "
+                  "polish -> after: " + ", ".join(
+                      f"{n} {s['ratio_before_polish_median']:.4f} -> {s['ratio_median']:.4f}"
+                      for n, s in polished.items()) + "."]
     if corridor:
         lines += ["", f"Dijkstra corridor (best point on every link of the Dijkstra route) / exact, "
                   f"over {corridor['maps']} maps: median {corridor['corridor_ratio_median']:.4f}, "

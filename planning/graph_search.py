@@ -7,7 +7,8 @@ edge has infinite weight, as in eq. 1's ``adjlist``.
 from __future__ import annotations
 
 import heapq
-from collections.abc import Mapping
+import itertools
+from collections.abc import Iterator, Mapping
 
 from planning.errors import NoPathError
 
@@ -56,3 +57,105 @@ def dijkstra(
         path.append(parent[path[-1]])
     path.reverse()
     return path, distance[target]
+
+
+def path_weight(adjacency: Mapping[int, Mapping[int, float]], nodes: list[int]) -> float:
+    """Total weight of a path given as a list of nodes (summed in order)."""
+    return float(sum(adjacency[a][b] for a, b in zip(nodes, nodes[1:])))
+
+
+def _restricted_shortest(adjacency, source, target, banned_nodes, banned_edges, heuristic):
+    """A* from source to target avoiding banned nodes and directed edges; None if unreachable.
+
+    ``heuristic`` (node -> distance to target in the full graph) is admissible
+    and consistent here: banning nodes and edges can only lengthen distances.
+    """
+    best = {source: 0.0}
+    parent: dict[int, int] = {}
+    done: set[int] = set()
+    heap = [(heuristic.get(source, 0.0), 0.0, source)]
+    while heap:
+        _, d, node = heapq.heappop(heap)
+        if node in done:
+            continue
+        done.add(node)
+        if node == target:
+            path = [target]
+            while path[-1] != source:
+                path.append(parent[path[-1]])
+            return path[::-1]
+        for nbr, w in adjacency[node].items():
+            if nbr in banned_nodes or nbr in done or (node, nbr) in banned_edges:
+                continue
+            nd = d + w
+            if nd < best.get(nbr, float("inf")):
+                best[nbr] = nd
+                parent[nbr] = node
+                heapq.heappush(heap, (nd + heuristic.get(nbr, float("inf")), nd, nbr))
+    return None
+
+
+def k_shortest_paths(
+    adjacency: Mapping[int, Mapping[int, float]], source: int, target: int, k: int
+) -> list[tuple[list[int], float]]:
+    """The ``k`` shortest simple paths from ``source`` to ``target`` (Yen 1971).
+
+    Paths are loopless and distinct, in order of non-decreasing total weight, the
+    first one being Dijkstra's. Fewer than ``k`` come back when the graph has
+    fewer simple paths. The graph must be undirected (symmetric weights).
+
+    Raises:
+        NoPathError: when the target cannot be reached.
+        ValueError: when k < 1.
+    """
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+        raise ValueError(f"k: must be a whole number >= 1, got {k!r}")
+    return list(itertools.islice(shortest_simple_paths(adjacency, source, target), k))
+
+
+def shortest_simple_paths(
+    adjacency: Mapping[int, Mapping[int, float]], source: int, target: int
+) -> Iterator[tuple[list[int], float]]:
+    """Simple paths from ``source`` to ``target`` shortest first, lazily (Yen's algorithm).
+
+    Each path is (nodes, total weight). The spur searches are A* searches with
+    the distance to ``target`` in the full graph as heuristic (the graph must be
+    undirected), so a path costs a few small searches.
+
+    Raises:
+        NoPathError: when the target cannot be reached (on the first ``next``).
+    """
+    first, _ = dijkstra(adjacency, source, target)
+    # Distance from every node to the target (the graph is undirected).
+    to_target = {target: 0.0}
+    heap = [(0.0, target)]
+    while heap:
+        d, node = heapq.heappop(heap)
+        if d > to_target.get(node, float("inf")):
+            continue
+        for nbr, w in adjacency[node].items():
+            if d + w < to_target.get(nbr, float("inf")):
+                to_target[nbr] = d + w
+                heapq.heappush(heap, (d + w, nbr))
+    found = [first]
+    yield first, path_weight(adjacency, first)
+    candidates: list[tuple[float, list[int]]] = []
+    seen = {tuple(first)}
+    while True:
+        last = found[-1]
+        for i in range(len(last) - 1):
+            root = last[: i + 1]
+            banned_edges = {(p[i], p[i + 1]) for p in found if len(p) > i + 1 and p[: i + 1] == root}
+            spur = _restricted_shortest(adjacency, last[i], target, set(root[:-1]), banned_edges,
+                                        to_target)
+            if spur is None:
+                continue
+            path = root[:-1] + spur
+            if tuple(path) not in seen:
+                seen.add(tuple(path))
+                heapq.heappush(candidates, (path_weight(adjacency, path), path))
+        if not candidates:
+            return
+        weight, path = heapq.heappop(candidates)
+        found.append(path)
+        yield path, weight

@@ -56,6 +56,12 @@ class PlanResult:
             (0 when no ant beat the Dijkstra path), else None.
         gammas: the chosen Gamma on each link of the route (MAKLINK planners), else None.
         graph: the MAKLINK graph used (MAKLINK planners), else None.
+        local_search: the ant colonies' local search mode (``none``, ``best``,
+            ``iteration``), else None.
+        length_before_polish: with a local search, the colony's grid walk length [m].
+        path_before_polish: with a local search, the colony's grid walk [m].
+        route_candidates: with a local search, the routes compared, best first:
+            (1-based link numbers, polished length [m]).
     """
 
     planner: str
@@ -68,6 +74,10 @@ class PlanResult:
     best_iteration: int | None = None
     gammas: list[float] | None = None
     graph: MaklinkGraph | None = None
+    local_search: str | None = None
+    length_before_polish: float | None = None
+    path_before_polish: np.ndarray | None = None
+    route_candidates: list[tuple[list[int], float]] | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The JSON object of ``scripts/plan.py --json``."""
@@ -81,6 +91,11 @@ class PlanResult:
         if self.history is not None:
             data["history"] = list(self.history)
             data["best_iteration"] = self.best_iteration
+        if self.local_search not in (None, "none"):
+            data["local_search"] = self.local_search
+            data["length_before_polish"] = self.length_before_polish
+            data["route_candidates"] = [{"route": list(r), "polished_length": float(v)}
+                                        for r, v in self.route_candidates or []]
         return data
 
 
@@ -142,6 +157,19 @@ def plan(
     from planning.aco import AcoParameters, optimise_route
 
     parameters = AcoParameters.from_options(aco_options or {})
+    if parameters.local_search != "none":
+        from planning.local_search import optimise_with_local_search
+
+        ls = optimise_with_local_search(graph, parameters, improved=(planner == "improved-aco"),
+                                        seed=seed)
+        return PlanResult(
+            planner, ls.path, ls.length, [k + 1 for k in ls.route], time.perf_counter() - t0,
+            history=ls.colony.history, iteration_best=ls.colony.iteration_best,
+            best_iteration=ls.colony.best_iteration, gammas=ls.gammas, graph=graph,
+            local_search=parameters.local_search, length_before_polish=ls.colony.length,
+            path_before_polish=ls.colony.path,
+            route_candidates=[([k + 1 for k in c.route], c.polished.length)
+                              for c in ls.candidates])
     result = optimise_route(
         graph, route, parameters, improved=(planner == "improved-aco"), seed=seed
     )

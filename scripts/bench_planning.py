@@ -5,7 +5,9 @@
 Suite: the two reference maps and 60 seeded random maps (5-40 obstacles,
 convex and star-shaped, robot radius 0 and 0.03 m, 3 seeds each); ``--small``
 uses 4 random maps. Planners: dijkstra, aco and improved-aco (``--aco-seeds``
-seeds each), visibility (exact) and gcs (Drake GraphOfConvexSets). Writes
+seeds each), the colonies with local search (``aco+ls``, ``improved-aco+ls``:
+``--local-search iteration``; ``improved-aco+ls+routes``: also ``--routes 5``),
+visibility (exact) and gcs (Drake GraphOfConvexSets). Writes
 DIR/results.json, DIR/results.md, DIR/ratios.png and DIR/scaling.png.
 """
 
@@ -15,6 +17,7 @@ import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
 from diagrams.plotting import ratio_figure, save_figure, scaling_figure
 from diagrams.reports import REFERENCE_MAPS
 from planning.benchmark import (
+    VARIANTS,
     corridor_summary,
     evaluate,
     markdown,
@@ -26,7 +29,7 @@ from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json, atomic_write_text
 from planning.maps import load_map
 
-PLANNERS = ("dijkstra", "aco", "improved-aco", "visibility", "gcs")
+PLANNERS = ("dijkstra", "aco", "improved-aco", *VARIANTS, "visibility", "gcs")
 
 
 def main(argv=None) -> int:

@@ -1,18 +1,21 @@
 """Plan a path on a map file.
 
     python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
-        [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png]
+        [--seed N] [--iterations N] [--ants N] [--local-search {none,best,iteration}]
+        [--routes [K]] [--json] [--plot FILE.png]
 
 ``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
-time_s, and for ant colonies history and best_iteration). Bad input exits 2 with
-one line on stderr.
+time_s, and for ant colonies history and best_iteration; with a local search also
+local_search, length_before_polish [m] and route_candidates). Bad input exits 2
+with one line on stderr.
 """
 
 from __future__ import annotations
 
 import json
 
-from planning.cli import ArgumentParser, run_main
+from planning.aco import LOCAL_SEARCH_MODES
+from planning.cli import ArgumentParser, positive_int, run_main
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
 
@@ -24,6 +27,12 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="random seed of the ant colonies")
     parser.add_argument("--iterations", type=int, help="ant colony iterations NC")
     parser.add_argument("--ants", type=int, help="number of ants m")
+    parser.add_argument("--local-search", choices=LOCAL_SEARCH_MODES,
+                        help="ant colonies: polish the best walk (best) or every iteration's "
+                             "best walk (iteration); default none")
+    parser.add_argument("--routes", type=positive_int, nargs="?", const=5, metavar="K",
+                        help="ant colonies with a local search: polish the K shortest routes "
+                             "(Yen) and keep the best (K = 5 when given without a value)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--plot", help="write a PNG of map, links, graph and path")
     args = parser.parse_args(argv)
@@ -34,6 +43,12 @@ def main(argv=None) -> int:
     options = {}
     if args.planner not in ("aco", "improved-aco") and (args.iterations or args.ants):
         raise ValueError("--iterations and --ants: only for the aco and improved-aco planners")
+    if args.planner not in ("aco", "improved-aco") and (args.local_search or args.routes):
+        raise ValueError("--local-search and --routes: only for the aco and improved-aco planners")
+    if args.local_search is not None:
+        options["local_search"] = args.local_search
+    if args.routes is not None:
+        options["routes"] = args.routes
     if args.iterations is not None:
         options["iterations"] = args.iterations
     if args.ants is not None:
@@ -46,8 +61,12 @@ def main(argv=None) -> int:
 
         cspace = result.graph.cspace if result.graph else build_configuration_space(spec)
         title = f"{args.planner}: {result.length:.4f} m"
-        save_figure(plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title),
-                    args.plot)
+        paths = [(args.planner, result.path)]
+        if result.path_before_polish is not None:
+            title = (f"{args.planner} + local search: {result.length_before_polish:.4f} m "
+                     f"-> {result.length:.4f} m")
+            paths = [("polished", result.path), ("grid walk", result.path_before_polish)]
+        save_figure(plan_figure(spec, result.graph, cspace, paths, title), args.plot)
     if args.json:
         print(json.dumps(result.to_json()))
     else:
@@ -59,6 +78,12 @@ def main(argv=None) -> int:
         print(f"time        {1000 * result.time_s:.1f} ms")
         if result.history is not None:
             print(f"iterations  {len(result.history)} (best first found at {result.best_iteration})")
+        if result.length_before_polish is not None:
+            print(f"polish      {result.length_before_polish:.4f} m (grid walk) -> "
+                  f"{result.length:.4f} m ({result.local_search})")
+            if len(result.route_candidates or []) > 1:
+                tried = ", ".join(f"{v:.4f}" for _, v in result.route_candidates)
+                print(f"routes      {len(result.route_candidates)} compared, polished [m]: {tried}")
         if args.plot:
             print(f"plot        {args.plot}")
     return 0

@@ -18,8 +18,16 @@ def test_small_planner_benchmark(tmp_path):
     data = json.loads((tmp_path / "results.json").read_text())
     assert len(data["maps"]) == 6  # 2 reference maps + 4 random ones
     summary = data["summary"]
-    assert set(summary) == {"dijkstra", "aco", "improved-aco", "visibility", "gcs"}
+    assert set(summary) == {"dijkstra", "aco", "improved-aco", "aco+ls", "improved-aco+ls",
+                            "improved-aco+ls+routes", "visibility", "gcs"}
     assert summary["aco"]["runs"] == 12 and summary["dijkstra"]["runs"] == 6
+    assert summary["improved-aco+ls+routes"]["runs"] == 12
+    for name in ("aco+ls", "improved-aco+ls", "improved-aco+ls+routes"):
+        # Polished: never longer than the grid walk, never shorter than the exact optimum.
+        assert 1.0 - 1e-9 <= summary[name]["ratio_median"] <= summary[name][
+            "ratio_before_polish_median"] + 1e-12
+    assert summary["improved-aco+ls+routes"]["ratio_max"] <= summary["improved-aco+ls"][
+        "ratio_max"] + 1e-12
     for name, s in summary.items():
         assert s["success_rate"] == 1.0 and s["collision_free_rate"] == 1.0, name
         assert s["ratio_median"] >= 1.0 - 1e-6, name
@@ -28,3 +36,4 @@ def test_small_planner_benchmark(tmp_path):
     assert set(data["scaling"]["growth_exponent"]) == {"maklink", "dijkstra", "aco"}
     assert (tmp_path / "scaling.png").exists() and (tmp_path / "ratios.png").exists()
     assert "Dijkstra corridor" in (tmp_path / "results.md").read_text()
+    assert "before the polish" in (tmp_path / "results.md").read_text()

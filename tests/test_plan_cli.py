@@ -134,3 +134,33 @@ def test_gcs_planner_json():
     assert data["length"] == pytest.approx(2 * math.hypot(0.4, 0.2) + math.hypot(0.4, 0.4)
                                            + math.hypot(0.2, 0.1), abs=1e-6)
     assert out.stderr == ""  # Drake's INFO logging is silenced
+
+
+def test_local_search_json_summary_and_plot(tmp_path):
+    png = tmp_path / "ls.png"
+    out = run(TEXTBOOK, "--planner", "improved-aco", "--local-search", "iteration", "--routes",
+              "--iterations", "10", "--json", "--plot", png)
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert {"local_search", "length_before_polish", "route_candidates"} <= set(data)
+    assert data["length"] == pytest.approx(2 * math.hypot(0.4, 0.2) + math.hypot(0.4, 0.4)
+                                           + math.hypot(0.2, 0.1), abs=1e-12)
+    assert data["length_before_polish"] >= data["length"]
+    assert 1 <= len(data["route_candidates"]) <= 5  # --routes alone means 5
+    assert data["route_candidates"][0]["route"] == data["route"]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    out = run(TEXTBOOK, "--planner", "aco", "--local-search", "best", "--iterations", "10")
+    assert out.returncode == 0 and "polish" in out.stdout and "-> 1.6837 m (best)" in out.stdout
+
+
+@pytest.mark.parametrize("args, expected", [
+    (("--planner", "dijkstra", "--local-search", "best"), "only for the aco"),
+    (("--planner", "aco", "--local-search", "sometimes"), "invalid choice"),
+    (("--planner", "aco", "--local-search", "best", "--routes", "0"), "must be >= 1"),
+    (("--planner", "aco", "--routes", "3"), "routes:"),
+])
+def test_bad_local_search_flags_exit_2(args, expected):
+    out = run(TEXTBOOK, *args)
+    assert out.returncode == 2, out.stdout
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and expected in lines[0], out.stderr

@@ -52,6 +52,7 @@ BAD = {
     "negative-period": ("{controller: {los: {period: -0.02}}}", "controller.period"),
     "bad-dropout": ("{sensor: {ndi: {dropout_probability: 2.0}}}", "dropout_probability"),
     "bad-ants": ("{planner: {aco: {ants: 0}}}", "planner.aco.ants"),
+    "bad-local-search": ("{planner: {aco: {local_search: always}}}", "planner.aco.local_search"),
     "map-missing": ("{map: {file: nowhere.yaml}}", "not found"),
     "map-error": ("{map: {file: '', bounds: [0, 0, 2, 2], obstacles: [[[0, 0], [1, 1]]], "
                   "start: [0.1, 0.1], goal: [1.9, 1.9]}}", "obstacles[0]"),

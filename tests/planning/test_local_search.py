@@ -1,0 +1,103 @@
+"""The ant colonies with local search (best, iteration) and route choice (routes)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from planning.aco import AcoParameters, optimise_route
+from planning.errors import ParameterError
+from planning.maklink import build_maklink_graph
+from planning.maps import build_configuration_space, path_clearance, path_collides
+from planning.planners import dijkstra_route, plan
+from planning.random_maps import random_map
+
+HAND = 2 * math.hypot(0.4, 0.2) + math.hypot(0.4, 0.4) + math.hypot(0.2, 0.1)  # textbook optimum
+
+
+@pytest.mark.parametrize("planner", ["aco", "improved-aco"])
+@pytest.mark.parametrize("mode", ["best", "iteration"])
+def test_textbook_reaches_the_exact_optimum(textbook_map, planner, mode):
+    r = plan(textbook_map, planner, seed=3, aco_options={"local_search": mode, "iterations": 20})
+    assert r.length == pytest.approx(HAND, abs=1e-12)
+    assert r.route == [8, 7, 6, 12, 13, 11]  # the paper's route
+    assert r.length_before_polish >= r.length - 1e-12
+    assert r.local_search == mode
+    data = r.to_json()
+    assert data["length_before_polish"] == r.length_before_polish
+    assert data["route_candidates"] == [{"route": r.route, "polished_length": r.length}]
+
+
+def test_none_is_the_paper_colony(textbook_map):
+    a = plan(textbook_map, "improved-aco", seed=5, aco_options={"iterations": 20})
+    b = plan(textbook_map, "improved-aco", seed=5,
+             aco_options={"iterations": 20, "local_search": "none"})
+    assert np.array_equal(a.path, b.path) and a.history == b.history
+    assert b.length_before_polish is None and "local_search" not in b.to_json()
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_polished_between_exact_and_grid_walk_and_collision_free(seed):
+    spec = random_map(1450 + seed, [8, 15, 25][seed], convex=seed != 1,
+                      robot_radius=[0.0, 0.03][seed % 2])
+    exact = plan(spec, "visibility").length
+    options = {"iterations": 15, "stall_iterations": 10}
+    for extra in ({"local_search": "best"}, {"local_search": "iteration"},
+                  {"local_search": "iteration", "routes": 5}):
+        r = plan(spec, "improved-aco", seed=seed, aco_options={**options, **extra})
+        assert r.length <= r.length_before_polish + 1e-12  # never longer than the grid walk
+        assert r.length >= exact - 1e-9  # never shorter than the exact optimum
+        assert not path_collides(spec, r.path, tolerance=1e-6)
+        assert path_clearance(spec, r.path) >= spec.robot_radius - 1e-4
+        lengths = [v for _, v in r.route_candidates]
+        assert lengths == sorted(lengths) and r.length == pytest.approx(lengths[0])
+        if "routes" in extra:
+            assert len(r.route_candidates) <= 5
+            alone = plan(spec, "improved-aco", seed=seed,
+                         aco_options={**options, "local_search": "iteration"})
+            assert r.length <= alone.length + 1e-12  # more routes never hurt
+
+
+@pytest.mark.parametrize("mode", ["best", "iteration"])
+def test_seeds_reproduce(mode):
+    spec = random_map(1460, 12, convex=False)
+    options = {"local_search": mode, "iterations": 15, "routes": 3}
+    a = plan(spec, "aco", seed=4, aco_options=options)
+    b = plan(spec, "aco", seed=4, aco_options=options)
+    c = plan(spec, "aco", seed=5, aco_options=options)
+    assert np.array_equal(a.path, b.path) and a.history == b.history
+    assert np.array_equal(a.path_before_polish, b.path_before_polish)
+    assert a.iteration_best != c.iteration_best
+
+
+def test_elite_deposit_lands_on_the_nearest_grid_points(textbook_map):
+    graph = build_maklink_graph(build_configuration_space(textbook_map))
+    route, dijkstra_length = dijkstra_route(graph)
+    # An elite walk at Gamma 0.49 everywhere with a huge weight: its nearest grid points
+    # are the midpoints (Gamma = 1/2, n even), so the whole colony ends on the
+    # Dijkstra walk through them.
+    r = optimise_route(graph, route, AcoParameters(iterations=10, stall_iterations=10),
+                       improved=False, seed=0,
+                       elite=lambda g: ([0.49] * len(g), 1.0), elite_weight=1e6)
+    assert r.iteration_best[-1] == pytest.approx(dijkstra_length)
+    assert r.iteration_worst[-1] == pytest.approx(dijkstra_length)
+
+
+def test_iteration_mode_stops_when_the_polished_best_stalls(textbook_map):
+    # The exact polish is found in iteration 1 and never improves: Step 13 stops
+    # after stall_iterations more.
+    r = plan(textbook_map, "improved-aco", seed=0,
+             aco_options={"local_search": "iteration", "stall_iterations": 7})
+    assert len(r.history) == 8
+
+
+@pytest.mark.parametrize("options, field", [
+    ({"local_search": "always"}, "local_search"),
+    ({"routes": 0}, "routes"),
+    ({"routes": 2.5, "local_search": "best"}, "routes"),
+    ({"routes": 101, "local_search": "best"}, "routes"),
+    ({"routes": 5}, "routes"),  # route choice needs a local search
+])
+def test_bad_local_search_options_name_the_field(options, field):
+    with pytest.raises(ParameterError, match=f"^{field}:"):
+        AcoParameters(**options)
