@@ -58,6 +58,10 @@ from planning.errors import ParameterError
 from planning.maklink import MaklinkGraph
 
 _MIN_DISTANCE = 1e-9  # [m], floor of the eq. 8 distance
+#: Upper limits of the colony size and the iteration count (memory and time stay sane:
+#: the arrays are ants x links).
+MAX_ANTS = 10_000
+MAX_ITERATIONS = 100_000
 
 
 @dataclasses.dataclass
@@ -111,12 +115,14 @@ class AcoParameters:
                 raise ParameterError(f"{name}: expected a finite number, got {value!r}")
             return float(value)
 
-        def integer(name: str, low: int) -> None:
+        def integer(name: str, low: int, high: int | None = None) -> None:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ParameterError(f"{name}: expected a whole number, got {value!r}")
             if value < low:
                 raise ParameterError(f"{name}: must be >= {low}, got {value}")
+            if high is not None and value > high:
+                raise ParameterError(f"{name}: must be <= {high}, got {value}")
 
         for name in ("alpha", "beta", "gamma"):
             if number(name) < 0:
@@ -126,9 +132,9 @@ class AcoParameters:
         for name in ("tau0", "delta", "q", "step_length"):
             if number(name) <= 0:
                 raise ParameterError(f"{name}: must be > 0, got {getattr(self, name)}")
-        integer("ants", 1)
-        integer("iterations", 1)
-        integer("stall_iterations", 1)
+        integer("ants", 1, MAX_ANTS)
+        integer("iterations", 1, MAX_ITERATIONS)
+        integer("stall_iterations", 1, MAX_ITERATIONS)
 
     @classmethod
     def from_options(cls, options: dict[str, Any]) -> "AcoParameters":

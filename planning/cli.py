@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from typing import Callable, NoReturn, Sequence
 
 
@@ -28,6 +29,26 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
     return value
+
+
+def output_file(text: str, flag: str, formats: Sequence[str]) -> Path:
+    """Check an output file name before any work: a known format and a writable place.
+
+    Missing folders are fine (they are created); a name that is a folder, a
+    parent that is a file, or an unknown suffix raise a ``ValueError`` naming ``flag``.
+    """
+    path = Path(text)
+    if path.is_dir():
+        raise ValueError(f"{flag}: {text} is a folder, not a file")
+    suffix = path.suffix.lstrip(".").lower()
+    if suffix not in formats:
+        raise ValueError(f"{flag}: {text!r} must end in " + ", ".join(f".{f}" for f in formats))
+    parent = path.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ValueError(f"{flag}: {parent} is a file, not a folder")
+    return path
 
 
 def fail(message: str) -> NoReturn:

@@ -19,6 +19,8 @@ def read_text(path: str | os.PathLike, what: str, error: type[ValueError]) -> st
         raise error(f"{what} not found: {path}") from None
     except OSError as e:
         raise error(f"{what} {path}: cannot be read ({e.strerror})") from None
+    except UnicodeDecodeError as e:
+        raise error(f"{what} {path}: not UTF-8 text (bad byte at offset {e.start})") from None
 
 
 def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:

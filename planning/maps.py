@@ -39,14 +39,34 @@ from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 from shapely.ops import unary_union
 
 from planning.errors import MapError
-from planning.io import read_text
+from planning.validation import (
+    MAX_NESTING,
+    MAX_VALUES,
+    count_values,
+    load_yaml_file,
+    quote,
+    read_number,
+    read_point,
+    read_polygon,
+)
 
 Point2 = tuple[float, float]
 
 #: Distance from a vertex, in radii, at which an inflated corner is cut square.
 MITRE_LIMIT = 1.0
-#: Polygons with less area than this (m^2) are refused as degenerate.
-MIN_POLYGON_AREA = 1e-10
+#: Geometric tolerance as a fraction of the map size (1e-9 m on the paper's 2 m maps).
+RELATIVE_TOLERANCE = 5e-10
+#: Pieces of inflated obstacles with less area than this fraction of size^2 are dropped.
+MIN_RELATIVE_AREA = 2.5e-11
+#: Supported map sizes (larger side of the bounds) [m].
+MIN_MAP_SIZE = 1e-3
+MAX_MAP_SIZE = 1e5
+#: The shorter side of the bounds is at least this fraction of the longer one.
+MIN_ASPECT = 1e-3
+#: Coordinates are at most this many map sizes from the origin.
+MAX_OFFSET = 1e6
+#: Most points (obstacle vertices plus free-link ends) in one map.
+MAX_POINTS = 100_000
 
 _KNOWN_KEYS = {"bounds", "obstacles", "start", "goal", "robot_radius", "free_links"}
 
@@ -114,39 +134,90 @@ def _polygons_of(geometry) -> list[Polygon]:
 # --------------------------------------------------------------------------- parsing
 
 
+def map_size(bounds) -> float:
+    """The map's size: the larger side of its bounds [m]. Tolerances scale with it."""
+    x_min, y_min, x_max, y_max = bounds
+    return max(x_max - x_min, y_max - y_min)
+
+
+def map_tolerance(bounds) -> float:
+    """The geometric tolerance of a map [m]: ``RELATIVE_TOLERANCE`` x its size."""
+    return RELATIVE_TOLERANCE * map_size(bounds)
+
+
 def _number(value: Any, field: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise MapError(f"{field}: expected a number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise MapError(f"{field}: expected a finite number, got {value!r}")
-    return x
+    return read_number(value, field, MapError)
 
 
 def _point(value: Any, field: str) -> Point2:
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise MapError(f"{field}: expected a point [x, y], got {value!r}")
-    return (_number(value[0], f"{field}[0]"), _number(value[1], f"{field}[1]"))
+    return read_point(value, field, MapError)
 
 
-def _polygon(value: Any, field: str) -> tuple[Point2, ...]:
-    if not isinstance(value, (list, tuple)):
-        raise MapError(f"{field}: expected a list of [x, y] vertices, got {value!r}")
-    vertices = [_point(v, f"{field}[{k}]") for k, v in enumerate(value)]
-    if len(vertices) >= 2 and vertices[0] == vertices[-1]:
-        vertices.pop()
-    if len(vertices) < 3:
-        raise MapError(f"{field}: a polygon needs at least 3 distinct vertices, got {len(vertices)}")
-    polygon = Polygon(vertices)
-    spread = np.asarray(vertices) - np.mean(vertices, axis=0)
-    if np.linalg.svd(spread, compute_uv=False)[-1] < 1e-9:  # all vertices on one line
-        raise MapError(f"{field}: polygon has zero area")
-    if not polygon.is_valid:
-        reason = shapely.is_valid_reason(polygon)
-        raise MapError(f"{field}: not a simple polygon (it crosses itself: {reason})")
-    if polygon.area < MIN_POLYGON_AREA:
-        raise MapError(f"{field}: polygon has zero area")
-    return tuple(vertices)
+def _read_bounds(raw: Any) -> tuple[float, float, float, float]:
+    if not isinstance(raw, (list, tuple)) or len(raw) != 4:
+        raise MapError(f"bounds: expected [x_min, y_min, x_max, y_max], got {quote(raw)}")
+    bounds = tuple(_number(v, f"bounds[{k}]") for k, v in enumerate(raw))
+    x_min, y_min, x_max, y_max = bounds
+    if not (x_min < x_max and y_min < y_max):
+        raise MapError(f"bounds: need x_min < x_max and y_min < y_max, got {quote(list(bounds))}")
+    size = map_size(bounds)
+    if not (MIN_MAP_SIZE <= size <= MAX_MAP_SIZE):
+        raise MapError(f"bounds: the map is {size:.3g} m across; supported sizes are "
+                       f"{MIN_MAP_SIZE:g} m to {MAX_MAP_SIZE:g} m")
+    if min(x_max - x_min, y_max - y_min) < MIN_ASPECT * size:
+        raise MapError(f"bounds: the map is {min(x_max - x_min, y_max - y_min):.3g} m by "
+                       f"{size:.3g} m; its sides may differ at most {1 / MIN_ASPECT:g} times")
+    if max(map(abs, bounds)) > MAX_OFFSET * size:
+        raise MapError(f"bounds: coordinates of {max(map(abs, bounds)):.3g} m are more than "
+                       f"{MAX_OFFSET:g} map sizes from the origin; move the origin closer")
+    return bounds
+
+
+def _read_free_links(raw: Any, tolerance: float) -> tuple[tuple[Point2, Point2], ...]:
+    if not isinstance(raw, (list, tuple)):
+        raise MapError(f"free_links: expected a list of [[x0, y0], [x1, y1]], got {quote(raw)}")
+    links = []
+    for k, link in enumerate(raw):
+        if not isinstance(link, (list, tuple)) or len(link) != 2:
+            raise MapError(f"free_links[{k}]: expected [[x0, y0], [x1, y1]], got {quote(link)}")
+        a = _point(link[0], f"free_links[{k}][0]")
+        b = _point(link[1], f"free_links[{k}][1]")
+        if math.dist(a, b) <= tolerance:
+            raise MapError(f"free_links[{k}]: has zero length")
+        links.append((a, b))
+    # Duplicate or overlapping links (sharing more than an end point) are refused.
+    lines = shapely.linestrings(np.asarray(links, dtype=float).reshape(-1, 2, 2))
+    tree = shapely.STRtree(lines)
+    left, right = tree.query(lines, predicate="dwithin", distance=tolerance)
+    pairs = left < right
+    left, right = left[pairs], right[pairs]
+    if len(left):
+        xy = np.asarray(links, dtype=float)
+        a0, a1, b0, b1 = xy[left, 0], xy[left, 1], xy[right, 0], xy[right, 1]
+        d = a1 - a0
+        length = np.linalg.norm(d, axis=1)
+        u = d / length[:, None]
+
+        def along(p):
+            return np.einsum("ij,ij->i", p - a0, u)
+
+        def off(p):
+            return np.abs(u[:, 0] * (p - a0)[:, 1] - u[:, 1] * (p - a0)[:, 0])
+
+        collinear = (off(b0) <= tolerance) & (off(b1) <= tolerance)
+        lo = np.maximum(0.0, np.minimum(along(b0), along(b1)))
+        hi = np.minimum(length, np.maximum(along(b0), along(b1)))
+        bad = np.flatnonzero(collinear & (hi - lo > tolerance))
+        if len(bad):
+            i, j = sorted((int(left[bad[0]]), int(right[bad[0]])))
+            what = "duplicates" if _same_link(links[i], links[j], tolerance) else "overlaps"
+            raise MapError(f"free_links[{j}] (V{j + 1}) {what} free_links[{i}] (V{i + 1})")
+    return tuple(links)
+
+
+def _same_link(a, b, tolerance: float) -> bool:
+    return (max(math.dist(a[0], b[0]), math.dist(a[1], b[1])) <= tolerance
+            or max(math.dist(a[0], b[1]), math.dist(a[1], b[0])) <= tolerance)
 
 
 def parse_map(data: Any, source: str = "map") -> MapSpec:
@@ -163,26 +234,32 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
         raise MapError(f"{source}: expected a mapping with bounds, obstacles, start, goal")
     unknown = sorted(set(map(str, data)) - _KNOWN_KEYS)
     if unknown:
-        raise MapError(f"{source}: unknown field(s) {', '.join(unknown)}")
+        raise MapError(f"{source}: unknown field(s) {quote(', '.join(unknown))}")
     for key in ("bounds", "obstacles", "start", "goal"):
         if key not in data:
             raise MapError(f"{source}: missing field '{key}'")
+    n_values = count_values(data)
+    if n_values < 0 or n_values > MAX_VALUES:
+        raise MapError(f"{source}: more than {MAX_VALUES} values or deeper than {MAX_NESTING} "
+                       "levels; refused as too large")
 
-    raw_bounds = data["bounds"]
-    if not isinstance(raw_bounds, (list, tuple)) or len(raw_bounds) != 4:
-        raise MapError(f"bounds: expected [x_min, y_min, x_max, y_max], got {raw_bounds!r}")
-    bounds = tuple(_number(v, f"bounds[{k}]") for k, v in enumerate(raw_bounds))
-    x_min, y_min, x_max, y_max = bounds
-    if not (x_min < x_max and y_min < y_max):
-        raise MapError(f"bounds: need x_min < x_max and y_min < y_max, got {list(bounds)}")
+    bounds = _read_bounds(data["bounds"])
     workspace = box(*bounds)
+    tolerance = map_tolerance(bounds)
 
     raw_obstacles = data["obstacles"]
     if raw_obstacles is None:
         raw_obstacles = []
     if not isinstance(raw_obstacles, (list, tuple)):
-        raise MapError(f"obstacles: expected a list of polygons, got {raw_obstacles!r}")
-    obstacles = tuple(_polygon(p, f"obstacles[{k}]") for k, p in enumerate(raw_obstacles))
+        raise MapError(f"obstacles: expected a list of polygons, got {quote(raw_obstacles)}")
+    budget = MAX_POINTS
+    obstacles = []
+    for k, p in enumerate(raw_obstacles):
+        vertices = read_polygon(p, f"obstacles[{k}]", MapError, tolerance=tolerance,
+                                max_points=budget)
+        budget -= len(vertices)
+        obstacles.append(vertices)
+    obstacles = tuple(obstacles)
     for k, vertices in enumerate(obstacles):
         if not workspace.covers(Polygon(vertices)):
             raise MapError(f"obstacles[{k}]: lies (partly) outside the bounds {list(bounds)}")
@@ -193,27 +270,20 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
         if not workspace.covers(Point(p)):
             raise MapError(f"{name}: {list(p)} is outside the bounds {list(bounds)}")
 
-    radius = _number(data.get("robot_radius", 0.0) or 0.0, "robot_radius")
+    radius = _number(data.get("robot_radius", 0.0), "robot_radius")
     if radius < 0:
         raise MapError(f"robot_radius: must be >= 0, got {radius}")
+    x_min, y_min, x_max, y_max = bounds
     if 2 * radius >= min(x_max - x_min, y_max - y_min):
         raise MapError(f"robot_radius: {radius} m leaves no room inside the bounds")
 
     free_links = None
     raw_links = data.get("free_links")
     if raw_links is not None:
-        if not isinstance(raw_links, (list, tuple)):
-            raise MapError(f"free_links: expected a list of [[x0, y0], [x1, y1]], got {raw_links!r}")
-        links = []
-        for k, link in enumerate(raw_links):
-            if not isinstance(link, (list, tuple)) or len(link) != 2:
-                raise MapError(f"free_links[{k}]: expected [[x0, y0], [x1, y1]], got {link!r}")
-            a = _point(link[0], f"free_links[{k}][0]")
-            b = _point(link[1], f"free_links[{k}][1]")
-            if a == b:
-                raise MapError(f"free_links[{k}]: has zero length")
-            links.append((a, b))
-        free_links = tuple(links)
+        if isinstance(raw_links, (list, tuple)) and 2 * len(raw_links) > budget:
+            raise MapError(f"free_links: {len(raw_links)} links take the map over the limit "
+                           f"of {MAX_POINTS} points")
+        free_links = _read_free_links(raw_links, tolerance)
 
     return MapSpec(
         bounds=bounds,
@@ -229,15 +299,11 @@ def load_map(path: str | Path) -> MapSpec:
     """Read and validate a map file.
 
     Raises:
-        MapError: when the file is missing, is not YAML, or holds a bad map.
+        MapError: when the file is missing, too large, not UTF-8, not YAML (or
+            has duplicate keys), or holds a bad map.
     """
     path = Path(path)
-    text = read_text(path, "map file", MapError)
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        first_line = str(e).strip().splitlines()[0]
-        raise MapError(f"map file {path}: not valid YAML ({first_line})") from None
+    data = load_yaml_file(path, "map file", MapError)
     return parse_map(data, source=str(path))
 
 
@@ -285,7 +351,8 @@ def build_configuration_space(spec: MapSpec) -> ConfigurationSpace:
     else:
         inflated = [Polygon(p) for p in spec.obstacles]
     merged = unary_union(inflated).intersection(shrunk_box) if inflated else Polygon()
-    obstacles = tuple(p for p in _polygons_of(merged) if p.area > MIN_POLYGON_AREA)
+    min_area = MIN_RELATIVE_AREA * map_size(spec.bounds) ** 2
+    obstacles = tuple(p for p in _polygons_of(merged) if p.area > min_area)
     free = shrunk_box.difference(unary_union(obstacles)) if obstacles else shrunk_box
     free = shapely.normalize(free)
     for name, p in (("start", spec.start), ("goal", spec.goal)):

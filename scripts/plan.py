@@ -1,7 +1,7 @@
 """Plan a path on a map file.
 
     python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
-        [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png]
+        [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png|.pdf|.svg]
 
 ``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
 time_s, and for ant colonies history and best_iteration). Bad input exits 2 with
@@ -12,9 +12,12 @@ from __future__ import annotations
 
 import json
 
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, output_file, positive_int, run_main
+from planning.aco import MAX_ANTS, MAX_ITERATIONS
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
+
+PLOT_FORMATS = ("png", "pdf", "svg")
 
 
 def main(argv=None) -> int:
@@ -22,17 +25,21 @@ def main(argv=None) -> int:
     parser.add_argument("map", help="map file (YAML, metres)")
     parser.add_argument("--planner", required=True, help="one of: " + ", ".join(PLANNERS))
     parser.add_argument("--seed", type=int, default=0, help="random seed of the ant colonies")
-    parser.add_argument("--iterations", type=int, help="ant colony iterations NC")
-    parser.add_argument("--ants", type=int, help="number of ants m")
+    parser.add_argument("--iterations", type=positive_int,
+                        help=f"ant colony iterations NC (1..{MAX_ITERATIONS})")
+    parser.add_argument("--ants", type=positive_int, help=f"number of ants m (1..{MAX_ANTS})")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--plot", help="write a PNG of map, links, graph and path")
+    parser.add_argument("--plot", help="write a figure of map, links, graph and path "
+                        "(.png, .pdf or .svg)")
     args = parser.parse_args(argv)
+    plot = output_file(args.plot, "--plot", PLOT_FORMATS) if args.plot else None
 
     if args.planner == "gcs":
         import systems.gcs_planner  # noqa: F401  (registers the Drake GCS planner)
     spec = load_map(args.map)
     options = {}
-    if args.planner not in ("aco", "improved-aco") and (args.iterations or args.ants):
+    if args.planner not in ("aco", "improved-aco") and (
+            args.iterations is not None or args.ants is not None):
         raise ValueError("--iterations and --ants: only for the aco and improved-aco planners")
     if args.iterations is not None:
         options["iterations"] = args.iterations
@@ -40,14 +47,17 @@ def main(argv=None) -> int:
         options["ants"] = args.ants
     result = plan(spec, args.planner, seed=args.seed, aco_options=options)
 
-    if args.plot:
+    if plot:
         from diagrams.plotting import plan_figure, save_figure
         from planning.maps import build_configuration_space
 
         cspace = result.graph.cspace if result.graph else build_configuration_space(spec)
         title = f"{args.planner}: {result.length:.4f} m"
-        save_figure(plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title),
-                    args.plot)
+        figure = plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title)
+        try:
+            save_figure(figure, plot)
+        except OSError as e:
+            raise ValueError(f"--plot {plot}: cannot be written ({e.strerror})") from None
     if args.json:
         print(json.dumps(result.to_json()))
     else:
