@@ -5,9 +5,10 @@ A scenario is read with ``pydrake.common.yaml.yaml_load_typed`` into the
 top. Unknown keys and wrong types are refused; every parameter dataclass is then
 validated again (their checks run on construction, which the loader bypasses).
 
-Subsystem kinds (an ablation is a YAML edit):
+Subsystem kinds (an ablation is a YAML edit; every kind is an entry of the slot's
+registry in :mod:`diagrams.registry`, where users register their own):
 
-- ``planner.kind``: any planner name of ``planning.planners.PLANNERS``;
+- ``planner.kind``: any planner name of ``planning.planners.planner_names()``;
 - ``plant.kind``: ``water`` (hydrodynamic sphere) or ``land`` (crawling);
 - ``sensor.kind``: ``ndi`` (noisy, sampled, delayed, may drop out) or ``ideal``;
 - ``controller.kind``: ``los`` (line-of-sight waypoint controller);
@@ -34,10 +35,11 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
+from diagrams.errors import ScenarioError
+from diagrams.registry import check_kind
 from planning.aco import AcoParameters
 from planning.io import read_text
 from planning.maps import MapSpec, load_map, parse_map
-from planning.planners import PLANNERS
 from systems.allocation import JetParameters
 from systems.guidance import ControllerParameters
 from systems.hydrodynamics import SphereParameters
@@ -45,17 +47,10 @@ from systems.land_plant import LandParameters
 from systems.ndi_sensor import NdiParameters
 from systems.water_current import CurrentParameters
 
-PLANT_KINDS = ("water", "land")
-SENSOR_KINDS = ("ndi", "ideal")
-CONTROLLER_KINDS = ("los",)
 INTEGRATION_SCHEMES = (
     "bogacki_shampine3", "explicit_euler", "implicit_euler", "radau1", "radau3",
     "runge_kutta2", "runge_kutta3", "runge_kutta5", "semi_explicit_euler", "velocity_implicit_euler",
 )
-
-
-class ScenarioError(ValueError):
-    """A scenario file or override is malformed or out of range."""
 
 
 @dataclasses.dataclass
@@ -74,7 +69,7 @@ class MapSection:
 
 @dataclasses.dataclass
 class PlannerSection:
-    kind: str = "improved-aco"  # a planner name (see planning.planners.PLANNERS)
+    kind: str = "improved-aco"  # a planner name (see planning.planners.planner_names())
     safety_margin: float = 0.0  # extra inflation for planning only [m]
     aco: AcoParameters = dataclasses.field(default_factory=AcoParameters)  # ant colonies
 
@@ -141,15 +136,10 @@ def validate(scenario: Scenario) -> Scenario:
         ScenarioError: naming the field and the problem.
     """
     s = scenario
-    if s.planner.kind not in PLANNERS:
-        raise ScenarioError(f"planner.kind: unknown kind {s.planner.kind!r}; "
-                            f"choose from {', '.join(PLANNERS)}")
-    for section, kinds in (("plant", PLANT_KINDS), ("sensor", SENSOR_KINDS),
-                           ("controller", CONTROLLER_KINDS)):
-        kind = getattr(s, section).kind
-        if kind not in kinds:
-            raise ScenarioError(f"{section}.kind: unknown kind {kind!r}; "
-                                f"choose from {', '.join(kinds)}")
+    if not isinstance(s, Scenario):
+        raise ScenarioError(f"scenario: expected a Scenario, got {type(s).__name__}")
+    for slot in ("planner", "plant", "sensor", "controller", "current"):
+        check_kind(slot, getattr(s, slot).kind)
     for name in ("simulation_duration", "log_period"):
         value = getattr(s, name)
         if not math.isfinite(value) or value <= 0:

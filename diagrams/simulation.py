@@ -28,17 +28,11 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput, RandomSource
 from shapely.geometry import Polygon, box
 
-from diagrams.scenario import Scenario, planning_map, resolve_map
+from diagrams import registry
+from diagrams.scenario import Scenario, ScenarioError, resolve_map, validate
 from planning.io import atomic_write, atomic_write_json, atomic_write_text
 from planning.maps import MapSpec
 from systems.guidance import cross_track_distance
-from systems.ideal_sensor import IdealSensor
-from systems.land_plant import LandPlant
-from systems.ndi_sensor import NdiSensor
-from systems.planner_system import PlannerSystem
-from systems.water_current import WaterCurrent
-from systems.water_plant import WaterPlant
-from systems.waypoint_controller import WaypointController
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "psi", "u", "v", "r", "x_meas", "y_meas", "psi_meas",
                       "valid", "jet_1", "jet_2", "jet_3", "jet_4")
@@ -56,18 +50,23 @@ class SimulationDiagram:
 
 
 def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> SimulationDiagram:
-    """Build the closed-loop diagram of a (validated) scenario.
+    """Build the closed-loop diagram of a scenario.
+
+    Each slot (planner, plant, sensor, controller, current) is filled from its
+    registry in :mod:`diagrams.registry` by the section's ``kind``. The scenario
+    is validated first, so kinds and values changed in Python are checked too.
 
     Args:
-        scenario: from :func:`diagrams.scenario.load_scenario`.
+        scenario: from :func:`diagrams.scenario.load_scenario`, or built or changed in Python.
         base_dir: folder for a relative ``map.file``; default the working folder.
 
     Raises:
-        ValueError: for a bad map or parameters (MapError, ScenarioError, ...).
+        ValueError: for a bad map, kind or parameter (MapError, ScenarioError, ...).
     """
-    s = scenario
+    s = validate(scenario)
     spec = resolve_map(s.map, Path.cwd() if base_dir is None else base_dir)
     builder = DiagramBuilder()
+    build = registry.BuildContext(s, spec, builder)
     systems: dict[str, Any] = {}
 
     def add(name: str, system):
@@ -75,56 +74,47 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
         systems[name] = builder.AddSystem(system)
         return system
 
+    def add_slot(slot: str, section):
+        system = registry.make(slot, section, build)
+        if system is not None:
+            add(slot, system)
+            registry.connect_random_feeds(build, add)
+        return system
+
     # 1. The planner, seeded through a uniform random source.
-    aco_options = {f.name: getattr(s.planner.aco, f.name)
-                   for f in dataclasses.fields(s.planner.aco)}
-    planner = add("planner", PlannerSystem(planning_map(spec, s.planner.safety_margin),
-                                           s.planner.kind, aco_options, s.random_seed))
-    seed_source = add("planner_seed", RandomSource(RandomDistribution.kUniform, 1,
-                                                   s.simulation_duration + 1.0))
-    builder.Connect(seed_source.get_output_port(0), planner.get_seed_input_port())
+    planner = add_slot("planner", s.planner)
+    if planner.HasInputPort("seed_draw"):
+        seed_source = add("planner_seed", RandomSource(RandomDistribution.kUniform, 1,
+                                                       s.simulation_duration + 1.0))
+        builder.Connect(seed_source.get_output_port(0), planner.GetInputPort("seed_draw"))
 
-    # 2. The plant: water or land, at the start, heading set in run().
-    pose = (spec.start[0], spec.start[1], 0.0)
-    if s.plant.kind == "water":
-        plant = add("plant", WaterPlant(s.plant.sphere, s.plant.jets, pose))
-    else:
-        plant = add("plant", LandPlant(s.plant.sphere, s.plant.jets, s.plant.land, pose))
-    if s.current.kind != "none":
-        current = add("current", WaterCurrent(s.current))
-        builder.Connect(current.get_velocity_output_port(), plant.get_current_input_port())
+    # 2. The plant at the start (heading set in run()), and the current if any.
+    plant = add_slot("plant", s.plant)
+    current = add_slot("current", s.current)
+    if current is not None:
+        if not plant.HasInputPort("current"):
+            raise ScenarioError(f"current.kind {s.current.kind!r}: plant.kind "
+                                f"{s.plant.kind!r} has no current input port")
+        builder.Connect(current.GetOutputPort("velocity"), plant.GetInputPort("current"))
 
-    # 3. The sensor, with its random sources.
-    if s.sensor.kind == "ndi":
-        sensor = add("sensor", NdiSensor(s.sensor.ndi))
-        noise = add("sensor_noise", RandomSource(RandomDistribution.kGaussian, 3,
-                                                 s.sensor.ndi.period))
-        dropout = add("sensor_dropout", RandomSource(RandomDistribution.kUniform, 1,
-                                                     s.sensor.ndi.period))
-        builder.Connect(noise.get_output_port(0), sensor.get_noise_input_port())
-        builder.Connect(dropout.get_output_port(0), sensor.get_dropout_input_port())
-    else:
-        sensor = add("sensor", IdealSensor())
-    builder.Connect(plant.get_state_output_port(), sensor.get_state_input_port())
+    # 3. The sensor measures the plant.
+    sensor = add_slot("sensor", s.sensor)
+    builder.Connect(plant.GetOutputPort("state"), sensor.GetInputPort("state"))
 
     # 4. The controller closes the loop.
-    controller = add("controller", WaypointController(s.controller.los, s.plant.sphere,
-                                                      s.plant.jets))
-    builder.Connect(planner.get_waypoints_output_port(), controller.get_waypoints_input_port())
-    builder.Connect(sensor.get_measured_pose_output_port(),
-                    controller.get_measured_pose_input_port())
-    builder.Connect(sensor.get_measurement_valid_output_port(),
-                    controller.get_measurement_valid_input_port())
-    builder.Connect(controller.get_jet_thrusts_output_port(),
-                    plant.get_jet_thrusts_input_port())
+    controller = add_slot("controller", s.controller)
+    builder.Connect(planner.GetOutputPort("waypoints"), controller.GetInputPort("waypoints"))
+    for name in ("measured_pose", "measurement_valid"):
+        builder.Connect(sensor.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(controller.GetOutputPort("jet_thrusts"), plant.GetInputPort("jet_thrusts"))
 
     # 5. Loggers, all at the same period so their samples line up.
     loggers = {}
-    for name, port in (("state", plant.get_state_output_port()),
-                       ("measured_pose", sensor.get_measured_pose_output_port()),
-                       ("measurement_valid", sensor.get_measurement_valid_output_port()),
-                       ("jet_thrusts", controller.get_jet_thrusts_output_port()),
-                       ("status", controller.get_status_output_port())):
+    for name, port in (("state", plant.GetOutputPort("state")),
+                       ("measured_pose", sensor.GetOutputPort("measured_pose")),
+                       ("measurement_valid", sensor.GetOutputPort("measurement_valid")),
+                       ("jet_thrusts", controller.GetOutputPort("jet_thrusts")),
+                       ("status", controller.GetOutputPort("status"))):
         logger = LogVectorOutput(port, builder, s.log_period)
         logger.set_name(f"{name}_log")
         loggers[name] = logger
@@ -189,7 +179,7 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
 
     # Stop once the controller reports the goal reached.
     controller_context = controller.GetMyContextFromRoot(context)
-    status_port = controller.get_status_output_port()
+    status_port = controller.GetOutputPort("status")
 
     def monitor(root_context):
         if status_port.Eval(controller_context)[1] > 0.5:
@@ -214,7 +204,7 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
 
     spec = built.map
     xy = state[:, :2]
-    final_xy = plant.get_pose_output_port().Eval(plant.GetMyContextFromRoot(context))[:2]
+    final_xy = plant.GetOutputPort("state").Eval(plant.GetMyContextFromRoot(context))[:2]
     reached = bool(status_port.Eval(controller_context)[1] > 0.5)
     reached_rows = np.nonzero(status[:, 1] > 0.5)[0]
     time_to_goal = (float(t[reached_rows[0]]) if len(reached_rows) else sim_time) if reached \
@@ -242,7 +232,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
         "controller": s.controller.kind,
         "current": s.current.kind,
         "seed": s.random_seed,
-        "planner_seed": planner.seed(planner.GetMyContextFromRoot(context)),
+        "planner_seed": (planner.seed(planner.GetMyContextFromRoot(context))
+                         if callable(getattr(planner, "seed", None)) else None),
         "dropout_fraction": float(1.0 - np.mean(valid)) if len(valid) else 0.0,
     }
     return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec)

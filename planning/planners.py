@@ -36,8 +36,27 @@ _REGISTERED: dict[str, Callable[[MaklinkGraph, dict], tuple[np.ndarray, float, l
 
 
 def register_planner(name: str, function) -> None:
-    """Register a MAKLINK-graph planner implemented outside ``planning/`` (e.g. with Drake)."""
+    """Register a MAKLINK-graph planner implemented outside ``planning/`` (e.g. with Drake).
+
+    ``function(graph, options)`` returns (path K x 2 [m], length [m], 0-based links
+    crossed). The name becomes a planner for :func:`plan` and a ``planner.kind``
+    of scenarios.
+
+    Raises:
+        PlanningError: for an empty name or the name of a planner of ``planning/``.
+    """
+    if not isinstance(name, str) or not name.strip():
+        raise PlanningError(f"register_planner: the name must be a non-empty string, got {name!r}")
+    if name in MAKLINK_PLANNERS or name == "visibility":
+        raise PlanningError(f"register_planner: {name!r} is a built-in planner")
+    if not callable(function):
+        raise PlanningError(f"register_planner({name!r}): the planner must be callable")
     _REGISTERED[name] = function
+
+
+def planner_names() -> tuple[str, ...]:
+    """Every planner name: :data:`PLANNERS` and those registered with :func:`register_planner`."""
+    return tuple(dict.fromkeys([*PLANNERS, *_REGISTERED]))
 
 
 @dataclasses.dataclass
@@ -101,7 +120,7 @@ def plan(
 
     Args:
         spec: the map.
-        planner: one of :data:`PLANNERS`.
+        planner: one of :func:`planner_names`.
         seed: seeds the ant colonies (ignored by deterministic planners).
         aco_options: overrides of :class:`planning.aco.AcoParameters` fields (for a
             registered planner such as ``gcs``: its own options).
@@ -110,8 +129,9 @@ def plan(
         PlanningError: on an unknown planner or bad options.
         NoPathError: when no path reaches the goal.
     """
-    if planner not in PLANNERS:
-        raise PlanningError(f"planner: unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
+    if planner not in planner_names():
+        raise PlanningError(f"planner: unknown planner {planner!r}; "
+                            f"choose from {', '.join(planner_names())}")
     t0 = time.perf_counter()
     cspace = build_configuration_space(spec)
     if planner == "visibility":

@@ -12,7 +12,7 @@ from pydrake.systems.framework import LeafSystem
 import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
 from planning.errors import PlanningError
 from planning.maps import MapSpec
-from planning.planners import PLANNERS, PlanResult, plan
+from planning.planners import PlanResult, plan, planner_names
 
 
 def seed_from_uniform(u: float) -> int:
@@ -40,7 +40,7 @@ class PlannerSystem(LeafSystem):
 
     Args:
         spec: the map to plan on.
-        planner: any name of :data:`planning.planners.PLANNERS`.
+        planner: any name of :func:`planning.planners.planner_names`.
         aco_options: overrides of the ant colony parameters (used by the ant colonies only).
         default_seed: the seed when ``seed_draw`` is unconnected.
     """
@@ -48,9 +48,9 @@ class PlannerSystem(LeafSystem):
     def __init__(self, spec: MapSpec, planner: str, aco_options: dict[str, Any] | None = None,
                  default_seed: int = 0):
         super().__init__()
-        if planner not in PLANNERS:
+        if planner not in planner_names():
             raise PlanningError(f"planner.kind: unknown planner {planner!r}; "
-                                f"choose from {', '.join(PLANNERS)}")
+                                f"choose from {', '.join(planner_names())}")
         self._spec = spec
         self._planner = planner
         self._aco_options = dict(aco_options or {})

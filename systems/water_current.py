@@ -7,23 +7,20 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-CURRENT_KINDS = ("none", "constant", "sinusoidal")
+CURRENT_KINDS = ("none", "constant", "sinusoidal")  # built in; the kind is checked by the registry
 
 
 @dataclasses.dataclass
 class CurrentParameters:
     """The water current in the world frame."""
 
-    kind: str = "none"  # none, constant, or sinusoidal
+    kind: str = "none"  # none, constant, sinusoidal, or a registered kind (diagrams.registry)
     speed: float = 0.0  # mean current speed [m/s]
     direction_deg: float = 0.0  # direction the water flows to, from +x [deg]
     amplitude: float = 0.5  # sinusoidal: relative swing of the speed [-]
     period: float = 20.0  # sinusoidal: period of the swing [s]
 
     def __post_init__(self) -> None:
-        if self.kind not in CURRENT_KINDS:
-            raise ValueError(f"current.kind: unknown kind {self.kind!r}; "
-                             f"choose from {', '.join(CURRENT_KINDS)}")
         for name in ("speed", "direction_deg", "amplitude", "period"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(
