@@ -2,7 +2,7 @@
 
     python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
         [--seed N] [--iterations N] [--ants N] [--local-search {none,best,iteration}]
-        [--routes [K]] [--json] [--plot FILE.png]
+        [--routes [K]] [--json] [--plot FILE.png|.pdf|.svg]
 
 ``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
 time_s, and for ant colonies history and best_iteration; with a local search also
@@ -14,10 +14,12 @@ from __future__ import annotations
 
 import json
 
-from planning.aco import LOCAL_SEARCH_MODES
-from planning.cli import ArgumentParser, positive_int, run_main
+from planning.aco import LOCAL_SEARCH_MODES, MAX_ANTS, MAX_ITERATIONS
+from planning.cli import ArgumentParser, output_file, positive_int, run_main
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
+
+PLOT_FORMATS = ("png", "pdf", "svg")
 
 
 def main(argv=None) -> int:
@@ -25,8 +27,9 @@ def main(argv=None) -> int:
     parser.add_argument("map", help="map file (YAML, metres)")
     parser.add_argument("--planner", required=True, help="one of: " + ", ".join(PLANNERS))
     parser.add_argument("--seed", type=int, default=0, help="random seed of the ant colonies")
-    parser.add_argument("--iterations", type=int, help="ant colony iterations NC")
-    parser.add_argument("--ants", type=int, help="number of ants m")
+    parser.add_argument("--iterations", type=positive_int,
+                        help=f"ant colony iterations NC (1..{MAX_ITERATIONS})")
+    parser.add_argument("--ants", type=positive_int, help=f"number of ants m (1..{MAX_ANTS})")
     parser.add_argument("--local-search", choices=LOCAL_SEARCH_MODES,
                         help="ant colonies: polish the best walk (best) or every iteration's "
                              "best walk (iteration); default none")
@@ -34,14 +37,17 @@ def main(argv=None) -> int:
                         help="ant colonies with a local search: polish the K shortest routes "
                              "(Yen) and keep the best (K = 5 when given without a value)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--plot", help="write a PNG of map, links, graph and path")
+    parser.add_argument("--plot", help="write a figure of map, links, graph and path "
+                        "(.png, .pdf or .svg)")
     args = parser.parse_args(argv)
+    plot = output_file(args.plot, "--plot", PLOT_FORMATS) if args.plot else None
 
     if args.planner == "gcs":
         import systems.gcs_planner  # noqa: F401  (registers the Drake GCS planner)
     spec = load_map(args.map)
     options = {}
-    if args.planner not in ("aco", "improved-aco") and (args.iterations or args.ants):
+    if args.planner not in ("aco", "improved-aco") and (
+            args.iterations is not None or args.ants is not None):
         raise ValueError("--iterations and --ants: only for the aco and improved-aco planners")
     if args.planner not in ("aco", "improved-aco") and (args.local_search or args.routes):
         raise ValueError("--local-search and --routes: only for the aco and improved-aco planners")
@@ -55,7 +61,7 @@ def main(argv=None) -> int:
         options["ants"] = args.ants
     result = plan(spec, args.planner, seed=args.seed, aco_options=options)
 
-    if args.plot:
+    if plot:
         from diagrams.plotting import plan_figure, save_figure
         from planning.maps import build_configuration_space
 
@@ -66,7 +72,11 @@ def main(argv=None) -> int:
             title = (f"{args.planner} + local search: {result.length_before_polish:.4f} m "
                      f"-> {result.length:.4f} m")
             paths = [("polished", result.path), ("grid walk", result.path_before_polish)]
-        save_figure(plan_figure(spec, result.graph, cspace, paths, title), args.plot)
+        figure = plan_figure(spec, result.graph, cspace, paths, title)
+        try:
+            save_figure(figure, plot)
+        except OSError as e:
+            raise ValueError(f"--plot {plot}: cannot be written ({e.strerror})") from None
     if args.json:
         print(json.dumps(result.to_json()))
     else:
