@@ -12,13 +12,17 @@
   deposits, so the colony learns from the polished walk. The final best walk is
   polished as for ``best``.
 
-``AcoParameters.routes`` = k > 1 (``--routes K``): the shortest routes of the
+``AcoParameters.routes`` = k > 1 (``--routes K``): the k shortest routes of the
 network graph (Yen's algorithm over the link-midpoint graph, the Dijkstra route
-first) are each reduced to links the walk crosses (:func:`planning.polish.crossed_route`;
-a link a route only touches never helps) and polished, until k routes with
-distinct polished walks are found (see :func:`candidate_routes`); the colony then
-runs on the route with the shortest polished walk. Polishing a route costs a fraction of
-a millisecond, a colony run a hundred or more, so route choice is nearly free.
+first) and one more, the route of the shortest path over a finer graph with
+nodes at both ends and the middle of every link (:func:`fine_route`), are each
+reduced to the links the walk crosses (:func:`planning.polish.crossed_route`: a
+link a route only touches never helps) and polished; the colony then runs on the
+route with the shortest polished walk. Polishing a route costs a fraction of a
+millisecond and the route searches tens of milliseconds, a colony run hundreds.
+Why the extra route: Yen ranks routes by their midpoint length, a poor guide to
+the polished length; on the benchmark's 60 random maps the 5 shortest routes
+alone leave p95 at 1.023 x exact, the fine route brings it to 1.0001.
 
 Decisions, recorded here and in the README:
 
@@ -34,21 +38,18 @@ Decisions, recorded here and in the README:
 from __future__ import annotations
 
 import dataclasses
-import itertools
 from typing import Any
 
 import numpy as np
 
 from planning.aco import AcoParameters, AcoResult, optimise_route
-from planning.graph_search import dijkstra, shortest_simple_paths
+from planning.graph_search import dijkstra, k_shortest_paths, path_weight
 from planning.maklink import MaklinkGraph
 from planning.polish import Polished, crossed_route, polish
 
 #: How many ants' deposit the polished walk of an iteration adds (``iteration`` mode).
 #: Ours: one ant's, the weight of an elitist ant in Dorigo's elitist ant system with e = 1.
 ELITE_WEIGHT = 1.0
-#: Route choice looks at most this many network-graph routes per route asked for.
-RAW_ROUTES_PER_ROUTE = 8
 
 
 @dataclasses.dataclass
@@ -59,11 +60,13 @@ class RouteCandidate:
         route: 0-based link indices from S to T (links only touched removed).
         graph_length: its length over the link midpoints [m] (before removal).
         polished: the polished walk over it.
+        source: ``dijkstra`` (routes = 1), ``yen`` or ``fine`` (see :func:`candidate_routes`).
     """
 
     route: list[int]
     graph_length: float
     polished: Polished
+    source: str
 
 
 @dataclasses.dataclass
@@ -94,15 +97,49 @@ def _ends(graph: MaklinkGraph) -> tuple[np.ndarray, np.ndarray]:
             np.asarray(graph.nodes[graph.goal_node], float))
 
 
-def candidate_routes(graph: MaklinkGraph, k: int, cost: Any = None) -> list[RouteCandidate]:
-    """Up to k distinct routes of the network graph, polished, best first.
+def fine_route(graph: MaklinkGraph) -> list[int]:
+    """The links crossed by the shortest path over a finer network graph: three nodes per link.
 
-    With k = 1: the Dijkstra route as it is. With k > 1: the simple routes of
-    the network graph shortest first (Yen), each reduced to the links it crosses;
-    a route is kept when its polished walk differs from every kept one (by more
-    than 1e-9 relative in cost: routes through the same gaps between the same
-    obstacles pull taut to the same walk, so they count once). Stops at k kept
-    routes, or after :data:`RAW_ROUTES_PER_ROUTE` x k routes of the graph.
+    The nodes are both ends and the midpoint of every link (and S, T); edges join
+    the nodes of links that bound a common cell (the network graph's edges), with
+    Euclidean lengths. Obstacle corners are link ends, so this graph's shortest
+    path bends where the exact path does and ranks routes far better than the
+    midpoint graph; its links form a route of the network graph.
+    """
+    n = len(graph.links)
+    ends = np.array([[link.p0, link.midpoint, link.p1] for link in graph.links]).reshape(-1, 2)
+    points = np.vstack([ends, graph.nodes[graph.start_node], graph.nodes[graph.goal_node]])
+    source, target = 3 * n, 3 * n + 1
+
+    def group(node: int) -> list[int]:
+        if node == graph.start_node:
+            return [source]
+        if node == graph.goal_node:
+            return [target]
+        return [3 * node, 3 * node + 1, 3 * node + 2]
+
+    adjacency: dict[int, dict[int, float]] = {v: {} for v in range(len(points))}
+    for a, nbrs in graph.adjacency.items():
+        ga = group(a)
+        for b in nbrs:
+            gb = group(b)
+            d = np.linalg.norm(points[ga][:, None, :] - points[gb][None, :, :], axis=2)
+            for i, u in enumerate(ga):
+                row = adjacency[u]
+                for j, v in enumerate(gb):
+                    row[v] = float(d[i, j])
+    order, _ = dijkstra(adjacency, source, target)
+    links = [v // 3 for v in order[1:-1]]
+    return [k for i, k in enumerate(links) if i == 0 or k != links[i - 1]]
+
+
+def candidate_routes(graph: MaklinkGraph, k: int, cost: Any = None) -> list[RouteCandidate]:
+    """Candidate routes, polished, best first.
+
+    k = 1: the Dijkstra route as it is (the paper). k > 1: the k shortest simple
+    routes of the network graph (Yen), plus the route of :func:`fine_route`; each
+    reduced to the links it crosses (:func:`planning.polish.crossed_route`), kept
+    once, and polished.
 
     Raises:
         NoPathError: when no route reaches the goal.
@@ -112,25 +149,21 @@ def candidate_routes(graph: MaklinkGraph, k: int, cost: Any = None) -> list[Rout
         order, weight = dijkstra(graph.adjacency, graph.start_node, graph.goal_node)
         route = order[1:-1]
         links = [graph.links[j] for j in route]
-        return [RouteCandidate(route, weight, polish(links, start, goal, cost))]
-    kept: list[RouteCandidate] = []
-    reduced: set[tuple[int, ...]] = set()
-    paths = shortest_simple_paths(graph.adjacency, graph.start_node, graph.goal_node)
-    for order, weight in itertools.islice(paths, RAW_ROUTES_PER_ROUTE * k):
-        route = order[1:-1]
+        return [RouteCandidate(route, weight, polish(links, start, goal, cost), "dijkstra")]
+    routes = [(order[1:-1], weight, "yen") for order, weight in
+              k_shortest_paths(graph.adjacency, graph.start_node, graph.goal_node, k)]
+    fine = fine_route(graph)
+    routes.append((fine, path_weight(graph.adjacency, [graph.start_node, *fine, graph.goal_node]),
+                   "fine"))
+    kept: dict[tuple[int, ...], RouteCandidate] = {}
+    for route, weight, source in routes:
         links = [graph.links[j] for j in route]
         crossed = tuple(route[j] for j in crossed_route(links, start, goal))
-        if crossed in reduced:
-            continue
-        reduced.add(crossed)
-        polished = polish([graph.links[j] for j in crossed], start, goal, cost)
-        if any(abs(polished.length - c.polished.length) <= 1e-9 * c.polished.length
-               for c in kept):
-            continue
-        kept.append(RouteCandidate(list(crossed), weight, polished))
-        if len(kept) == k:
-            break
-    return sorted(kept, key=lambda c: (c.polished.length, c.graph_length))
+        if crossed not in kept:
+            kept[crossed] = RouteCandidate(
+                list(crossed), weight,
+                polish([graph.links[j] for j in crossed], start, goal, cost), source)
+    return sorted(kept.values(), key=lambda c: (c.polished.length, c.graph_length))
 
 
 def optimise_with_local_search(

@@ -146,7 +146,7 @@ def test_local_search_json_summary_and_plot(tmp_path):
     assert data["length"] == pytest.approx(2 * math.hypot(0.4, 0.2) + math.hypot(0.4, 0.4)
                                            + math.hypot(0.2, 0.1), abs=1e-12)
     assert data["length_before_polish"] >= data["length"]
-    assert 1 <= len(data["route_candidates"]) <= 5  # --routes alone means 5
+    assert 1 <= len(data["route_candidates"]) <= 6  # --routes alone: 5 Yen routes + the fine one
     assert data["route_candidates"][0]["route"] == data["route"]
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     out = run(TEXTBOOK, "--planner", "aco", "--local-search", "best", "--iterations", "10")

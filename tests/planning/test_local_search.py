@@ -7,6 +7,7 @@ import pytest
 
 from planning.aco import AcoParameters, optimise_route
 from planning.errors import ParameterError
+from planning.local_search import candidate_routes, fine_route
 from planning.maklink import build_maklink_graph
 from planning.maps import build_configuration_space, path_clearance, path_collides
 from planning.planners import dijkstra_route, plan
@@ -52,7 +53,7 @@ def test_polished_between_exact_and_grid_walk_and_collision_free(seed):
         lengths = [v for _, v in r.route_candidates]
         assert lengths == sorted(lengths) and r.length == pytest.approx(lengths[0])
         if "routes" in extra:
-            assert len(r.route_candidates) <= 5
+            assert len(r.route_candidates) <= 6  # 5 Yen routes and the fine route, at most
             alone = plan(spec, "improved-aco", seed=seed,
                          aco_options={**options, "local_search": "iteration"})
             assert r.length <= alone.length + 1e-12  # more routes never hurt
@@ -101,3 +102,23 @@ def test_iteration_mode_stops_when_the_polished_best_stalls(textbook_map):
 def test_bad_local_search_options_name_the_field(options, field):
     with pytest.raises(ParameterError, match=f"^{field}:"):
         AcoParameters(**options)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_candidate_routes_are_network_routes_best_first(seed):
+    spec = random_map(1470 + seed, [10, 20, 30][seed], convex=seed == 1)
+    cspace = build_configuration_space(spec)
+    graph = build_maklink_graph(cspace)
+    exact = plan(spec, "visibility").length
+    fine = fine_route(graph)
+    candidates = candidate_routes(graph, 4)
+    assert {c.source for c in candidates} <= {"yen", "fine"} and len(candidates) <= 5
+    dijkstra_alone = candidate_routes(graph, 1)[0]
+    assert candidates[0].polished.length <= dijkstra_alone.polished.length + 1e-12
+    for route in [fine] + [c.route for c in candidates]:
+        nodes = [graph.start_node, *route, graph.goal_node]
+        # Consecutive links bound a common cell: joined in the network graph.
+        assert all(b in graph.adjacency[a] for a, b in zip(nodes, nodes[1:]))
+    lengths = [c.polished.length for c in candidates]
+    assert lengths == sorted(lengths) and lengths[0] >= exact - 1e-9
+    assert len({tuple(c.route) for c in candidates}) == len(candidates)  # distinct
