@@ -48,7 +48,9 @@ Interpretations of the paper, applied consistently:
 """
 
 
+import bisect
 import dataclasses
+import itertools
 import math
 from typing import Any
 
@@ -231,10 +233,26 @@ def roulette(weights: np.ndarray, draw: float) -> int:
 
     ``draw`` is uniform in [0, 1). All-zero or non-finite weights choose uniformly.
     """
-    c = np.cumsum(weights)
+    c = weights.cumsum()  # the array methods skip numpy's dispatch wrappers (hot loop)
+    total = float(c[-1])
+    if total > 0 and math.isfinite(total):
+        return min(int(c.searchsorted(draw * total, side="right")), len(c) - 1)
+    return min(int(draw * len(c)), len(c) - 1)
+
+
+def _choose(tau: list[float], eta_beta: list[float], alpha: float,
+            feedback: list[float] | None, draw: float) -> int:
+    """``roulette(transition_weights(...), draw)`` on lists of floats (the colonies' hot loop)."""
+    if alpha == 1:
+        w = [t * e for t, e in zip(tau, eta_beta)]
+    else:
+        w = [t**alpha * e for t, e in zip(tau, eta_beta)]
+    if feedback is not None:
+        w = [x * f for x, f in zip(w, feedback)]
+    c = list(itertools.accumulate(w))
     total = c[-1]
     if total > 0 and math.isfinite(total):
-        return min(int(np.searchsorted(c, draw * total, side="right")), len(c) - 1)
+        return min(bisect.bisect_right(c, draw * total), len(c) - 1)
     return min(int(draw * len(c)), len(c) - 1)
 
 
@@ -271,10 +289,10 @@ def optimise_route(
 
     def walk_length(choice: np.ndarray) -> np.ndarray:
         """Lengths of walks given an (ants x d) array of point indices."""
-        xy = np.stack([points[i][choice[:, i]] for i in range(d)], axis=1)
-        full = np.concatenate(
-            [np.broadcast_to(start, (len(choice), 1, 2)), xy,
-             np.broadcast_to(goal, (len(choice), 1, 2))], axis=1)
+        full = np.empty((len(choice), d + 2, 2))
+        full[:, 0], full[:, -1] = start, goal
+        for i in range(d):
+            full[:, i + 1] = points[i][choice[:, i]]
         return np.sum(np.linalg.norm(np.diff(full, axis=1), axis=2), axis=1)
 
     best_choice = np.array(midpoints, dtype=int)
@@ -291,6 +309,7 @@ def optimise_route(
                                   _MIN_DISTANCE), p.beta)
         for a, b in zip(previous, points)
     ]
+    eta_lists = [e.tolist() for e in eta_beta]
     tau = [np.full(n + 1, p.tau0) for n in counts]
     phi = [np.zeros(n + 1) for n in counts]
     neg = [np.full(n + 1, p.delta**p.gamma) for n in counts]  # (delta - phi)^gamma
@@ -305,16 +324,19 @@ def optimise_route(
     for t in range(1, p.iterations + 1):
         choice = np.zeros((m, d), dtype=int)
         draws = rng.random((d, m))
-        at = np.zeros(m, dtype=int)  # index of each ant's point on the previous link (S: 0)
+        at = [0] * m  # index of each ant's point on the previous link (S: 0)
         for i in range(d):
-            tau_i, eta_i = tau[i], eta_beta[i]
-            feedback = neg[i] if improved else None
+            # Plain floats in this hot loop: the same arithmetic as transition_weights and
+            # roulette (same products, sequential cumulative sum), several times faster.
+            tau_i, eta_i = tau[i].tolist(), eta_lists[i]
+            feedback = neg[i].tolist() if improved else None
+            draws_i = draws[i].tolist()
             for k in range(m):
-                j = roulette(transition_weights(tau_i, eta_i[at[k]], p.alpha, feedback),
-                             draws[i, k])
+                j = _choose(tau_i, eta_i[at[k]], p.alpha, feedback, draws_i[k])
                 choice[k, i] = j
                 tau_i[j] = (1.0 - p.rho) * tau_i[j] + p.rho * p.tau0  # eq. 9
-            at = choice[:, i]
+            tau[i][:] = tau_i
+            at = choice[:, i].tolist()
 
         lengths = walk_length(choice)
         kb, kw = int(np.argmin(lengths)), int(np.argmax(lengths))
