@@ -133,13 +133,31 @@ def convergence_figure(
     return fig
 
 
+def draw_targets(ax, targets, order: Sequence[int] | None = None) -> None:
+    """A mission's targets: squares numbered 1..n in visiting order (file order without one)."""
+    targets = np.asarray(targets, dtype=float).reshape(-1, 2)
+    if not len(targets):
+        return
+    visit = list(order) if order is not None else list(range(len(targets)))
+    ax.plot(targets[:, 0], targets[:, 1], "s", color="tab:olive", markersize=5, zorder=6,
+            label="targets (visiting order)")
+    for rank, k in enumerate(visit, start=1):
+        ax.annotate(str(rank), targets[k], xytext=(4, -9), textcoords="offset points",
+                    fontsize=7, fontweight="bold", color="tab:olive", zorder=7)
+
+
 def plan_figure(spec: MapSpec, graph: MaklinkGraph | None, cspace: ConfigurationSpace | None,
-                paths: Sequence[tuple[str, np.ndarray]], title: str = ""):
-    """The map, its MAKLINK links and network graph, and the given paths (paper Figs. 2-4)."""
+                paths: Sequence[tuple[str, np.ndarray]], title: str = "",
+                order: Sequence[int] | None = None):
+    """The map, its MAKLINK links and network graph, and the given paths (paper Figs. 2-4).
+
+    A map with targets also gets them, numbered in visiting ``order``.
+    """
     fig, ax = new_map_axes(spec)
     draw_map(ax, spec, cspace)
     if graph is not None:
         draw_maklink(ax, graph)
+    draw_targets(ax, spec.targets, order)
     for name, path in paths:
         draw_path(ax, path, name, PATH_STYLES.get(name))
     if paths:

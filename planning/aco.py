@@ -240,7 +240,7 @@ def roulette(weights: np.ndarray, draw: float) -> int:
     return min(int(draw * len(c)), len(c) - 1)
 
 
-def _choose(tau: list[float], eta_beta: list[float], alpha: float,
+def weighted_choice(tau: list[float], eta_beta: list[float], alpha: float,
             feedback: list[float] | None, draw: float) -> int:
     """``roulette(transition_weights(...), draw)`` on lists of floats (the colonies' hot loop)."""
     if alpha == 1:
@@ -332,7 +332,7 @@ def optimise_route(
             feedback = neg[i].tolist() if improved else None
             draws_i = draws[i].tolist()
             for k in range(m):
-                j = _choose(tau_i, eta_i[at[k]], p.alpha, feedback, draws_i[k])
+                j = weighted_choice(tau_i, eta_i[at[k]], p.alpha, feedback, draws_i[k])
                 choice[k, i] = j
                 tau_i[j] = (1.0 - p.rho) * tau_i[j] + p.rho * p.tau0  # eq. 9
             tau[i][:] = tau_i

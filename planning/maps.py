@@ -10,6 +10,8 @@ The map file is a contract (YAML, all lengths in metres)::
     robot_radius: 0.0          # optional, default 0: obstacles grow by it, walls shrink by it
     free_links:                # optional: use these MAKLINK links instead of building them
       - [[x0, y0], [x1, y1]]   # entry k is link V(k+1); Gamma runs from the first point to the second
+    targets:                   # optional: visit each once, in any order, between start and goal
+      - [x, y]
 
 Decisions recorded here:
 - Overlapping (or touching) obstacles are *merged* into one obstacle, both as given
@@ -23,6 +25,11 @@ Decisions recorded here:
   it is hardly larger than needed (narrow gaps stay open), and each corner adds
   at most one vertex.
 - Walls shrink by the radius; inflated obstacles are clipped to the shrunken box.
+- ``targets`` (a multi-target mission, :mod:`planning.mission`): every target lies
+  in the bounds, in free space of the configuration space, and is reachable from
+  the start; two targets closer than ``TARGET_SEPARATION`` are duplicates and a
+  target that close to the start or the goal is refused too (the start and the
+  goal are visited anyway). A round trip sets ``goal`` equal to ``start``.
 """
 
 from __future__ import annotations
@@ -47,8 +54,12 @@ Point2 = tuple[float, float]
 MITRE_LIMIT = 1.0
 #: Polygons with less area than this (m^2) are refused as degenerate.
 MIN_POLYGON_AREA = 1e-10
+#: Targets closer than this [m] to each other, the start or the goal are refused as duplicates.
+TARGET_SEPARATION = 1e-6
+#: Most targets a map may have: the leg matrix plans about n^2 / 2 legs.
+MAX_TARGETS = 200
 
-_KNOWN_KEYS = {"bounds", "obstacles", "start", "goal", "robot_radius", "free_links"}
+_KNOWN_KEYS = {"bounds", "obstacles", "start", "goal", "robot_radius", "free_links", "targets"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,6 +73,8 @@ class MapSpec:
         goal: goal position (x, y) [m].
         robot_radius: radius of the robot's disc [m]; obstacles grow by it.
         free_links: optional given MAKLINK links ((x0, y0), (x1, y1)) [m], or None.
+        targets: points to visit between start and goal, in the file's order [m];
+            empty for a one-goal map.
     """
 
     bounds: tuple[float, float, float, float]
@@ -70,6 +83,7 @@ class MapSpec:
     goal: Point2
     robot_radius: float = 0.0
     free_links: tuple[tuple[Point2, Point2], ...] | None = None
+    targets: tuple[Point2, ...] = ()
 
     def with_changes(self, **changes: Any) -> "MapSpec":
         """Return a validated copy with some fields replaced."""
@@ -215,6 +229,8 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
             links.append((a, b))
         free_links = tuple(links)
 
+    targets = _targets(data.get("targets"), start, goal, workspace, bounds)
+
     return MapSpec(
         bounds=bounds,
         obstacles=obstacles,
@@ -222,7 +238,36 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
         goal=goal,
         robot_radius=radius,
         free_links=free_links,
+        targets=targets,
     )
+
+
+def _targets(raw: Any, start: Point2, goal: Point2, workspace: Polygon,
+             bounds: tuple[float, ...]) -> tuple[Point2, ...]:
+    """The ``targets`` field: a list of [x, y] in the bounds, no duplicates, none at S or T."""
+    if raw is None:
+        return ()
+    if not isinstance(raw, (list, tuple)):
+        raise MapError(f"targets: expected a list of [x, y] points, got {_short(raw)}")
+    if len(raw) > MAX_TARGETS:
+        raise MapError(f"targets: at most {MAX_TARGETS} targets, got {len(raw)}")
+    targets = [_point(p, f"targets[{k}]") for k, p in enumerate(raw)]
+    for k, p in enumerate(targets):
+        if not workspace.covers(Point(p)):
+            raise MapError(f"targets[{k}]: {list(p)} is outside the bounds {list(bounds)}")
+        for name, q in (("start", start), ("goal", goal)):
+            if math.dist(p, q) < TARGET_SEPARATION:
+                raise MapError(f"targets[{k}]: {list(p)} is the {name}; drop it (the {name} is "
+                               "visited anyway)")
+        for j in range(k):
+            if math.dist(p, targets[j]) < TARGET_SEPARATION:
+                raise MapError(f"targets[{k}]: {list(p)} duplicates targets[{j}]")
+    return tuple(targets)
+
+
+def _short(value: Any, limit: int = 80) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def load_map(path: str | Path) -> MapSpec:
@@ -252,6 +297,8 @@ def to_dict(spec: MapSpec) -> dict[str, Any]:
     }
     if spec.free_links is not None:
         data["free_links"] = [[list(a), list(b)] for a, b in spec.free_links]
+    if spec.targets:
+        data["targets"] = [list(p) for p in spec.targets]
     return data
 
 
@@ -288,7 +335,9 @@ def build_configuration_space(spec: MapSpec) -> ConfigurationSpace:
     obstacles = tuple(p for p in _polygons_of(merged) if p.area > MIN_POLYGON_AREA)
     free = shrunk_box.difference(unary_union(obstacles)) if obstacles else shrunk_box
     free = shapely.normalize(free)
-    for name, p in (("start", spec.start), ("goal", spec.goal)):
+    named = [("start", spec.start), ("goal", spec.goal)]
+    named += [(f"targets[{k}]", p) for k, p in enumerate(spec.targets)]
+    for name, p in named:
         pt = Point(p)
         if not shrunk_box.covers(pt):
             raise MapError(

@@ -11,6 +11,10 @@ system's ``kind``):
   imported here, so this planner lives in ``systems/gcs_planner.py`` and
   registers itself with :func:`register_planner` when that module is imported
   (``scripts/plan.py``, the planner system and the benchmarks do so).
+
+A map with ``targets`` (or a call with ``order``) is a multi-target mission
+(:mod:`planning.mission`): the planner plans its legs and ``order`` (default
+``improved-aco``) orders the targets; the result carries the legs.
 """
 
 from __future__ import annotations
@@ -56,6 +60,12 @@ class PlanResult:
             (0 when no ant beat the Dijkstra path), else None.
         gammas: the chosen Gamma on each link of the route (MAKLINK planners), else None.
         graph: the MAKLINK graph used (MAKLINK planners), else None.
+        order: a mission's 0-based target indices in visiting order, else None.
+        order_solver: the solver that ordered them, else None.
+        legs: a mission's legs (:class:`planning.mission.Leg`) in visiting order, else None.
+        target_waypoints: index in ``path`` of each target's waypoint, in visiting order
+            (empty without targets).
+        order_history: best-so-far mission cost per iteration of an order colony, else None.
     """
 
     planner: str
@@ -68,6 +78,18 @@ class PlanResult:
     best_iteration: int | None = None
     gammas: list[float] | None = None
     graph: MaklinkGraph | None = None
+    order: list[int] | None = None
+    order_solver: str | None = None
+    legs: list | None = None
+    target_waypoints: list[int] = dataclasses.field(default_factory=list)
+    order_history: list[float] | None = None
+
+    @property
+    def target_flags(self) -> np.ndarray:
+        """One bool per waypoint of ``path``: True where it is a target of the mission."""
+        flags = np.zeros(len(self.path), dtype=bool)
+        flags[list(self.target_waypoints)] = True
+        return flags
 
     def to_json(self) -> dict[str, Any]:
         """The JSON object of ``scripts/plan.py --json``."""
@@ -81,6 +103,17 @@ class PlanResult:
         if self.history is not None:
             data["history"] = list(self.history)
             data["best_iteration"] = self.best_iteration
+        if self.legs is not None:
+            from planning.mission import node_name
+
+            n = len(self.order or [])
+            data["order_solver"] = self.order_solver
+            data["order"] = list(self.order or [])
+            data["legs"] = [{"from": node_name(leg.origin, n), "to": node_name(leg.destination, n),
+                             "length": leg.length, "path": [[float(x), float(y)] for x, y in leg.path],
+                             "route": list(leg.route)} for leg in self.legs]
+            if self.order_history is not None:
+                data["order_history"] = list(self.order_history)
         return data
 
 
@@ -96,22 +129,31 @@ def plan(
     *,
     seed: int = 0,
     aco_options: dict[str, Any] | None = None,
+    order: str | None = None,
+    tour_options: dict[str, Any] | None = None,
 ) -> PlanResult:
-    """Plan a collision-free path on a map.
+    """Plan a collision-free path on a map, or a mission when it has targets.
 
     Args:
         spec: the map.
-        planner: one of :data:`PLANNERS`.
+        planner: one of :data:`PLANNERS` (for a mission: the leg planner).
         seed: seeds the ant colonies (ignored by deterministic planners).
         aco_options: overrides of :class:`planning.aco.AcoParameters` fields (for a
             registered planner such as ``gcs``: its own options).
+        order: the order solver of a mission (:data:`planning.tour.ORDER_SOLVERS`);
+            default ``improved-aco`` when the map has targets. Given without targets,
+            the plan is a mission of one leg.
+        tour_options: overrides of :class:`planning.tour.TourParameters` (order colonies).
 
     Raises:
         PlanningError: on an unknown planner or bad options.
-        NoPathError: when no path reaches the goal.
+        NoPathError: when no path reaches the goal (or a target).
     """
     if planner not in PLANNERS:
         raise PlanningError(f"planner: unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
+    if spec.targets or order is not None:
+        return plan_mission_result(spec, planner, order=order or "improved-aco", seed=seed,
+                                   aco_options=aco_options, tour_options=tour_options)
     t0 = time.perf_counter()
     cspace = build_configuration_space(spec)
     if planner == "visibility":
@@ -156,4 +198,29 @@ def plan(
         best_iteration=result.best_iteration,
         gammas=result.gammas,
         graph=graph,
+    )
+
+
+def plan_mission_result(spec: MapSpec, planner: str, *, order: str, seed: int = 0,
+                        aco_options: dict[str, Any] | None = None,
+                        tour_options: dict[str, Any] | None = None) -> PlanResult:
+    """A mission (:func:`planning.mission.plan_mission`) as a :class:`PlanResult`."""
+    from planning.mission import plan_mission
+
+    options = aco_options if planner not in ("dijkstra", "visibility") else None
+    mission = plan_mission(spec, planner, order=order, seed=seed, aco_options=options,
+                           tour_options=tour_options)
+    route = [k for leg in mission.legs for k in leg.route]
+    return PlanResult(
+        planner,
+        mission.path,
+        mission.length,
+        route,
+        mission.time_s,
+        graph=mission.graph,
+        order=list(mission.tour.order),
+        order_solver=mission.tour.solver,
+        legs=mission.legs,
+        target_waypoints=list(mission.target_waypoints),
+        order_history=mission.tour.history,
     )

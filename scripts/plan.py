@@ -1,11 +1,15 @@
 """Plan a path on a map file.
 
     python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
+        [--order {given,nearest,aco,improved-aco,exact}]
         [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png]
 
 ``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
-time_s, and for ant colonies history and best_iteration). Bad input exits 2 with
-one line on stderr.
+time_s, and for ant colonies history and best_iteration). A map with ``targets``
+is a mission: ``--planner`` plans its legs, ``--order`` (default improved-aco)
+orders the targets, and the JSON adds order_solver, ``order`` (0-based indices
+into ``targets`` in visiting order) and ``legs`` (from, to, length, path, route).
+Bad input exits 2 with one line on stderr.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ import json
 from planning.cli import ArgumentParser, run_main
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
+from planning.tour import ORDER_SOLVERS
 
 
 def main(argv=None) -> int:
@@ -24,6 +29,9 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="random seed of the ant colonies")
     parser.add_argument("--iterations", type=int, help="ant colony iterations NC")
     parser.add_argument("--ants", type=int, help="number of ants m")
+    parser.add_argument("--order", choices=ORDER_SOLVERS, metavar="SOLVER",
+                        help="order of a mission's targets, one of: " + ", ".join(ORDER_SOLVERS)
+                        + " (default improved-aco; without targets: a mission of one leg)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--plot", help="write a PNG of map, links, graph and path")
     args = parser.parse_args(argv)
@@ -38,7 +46,7 @@ def main(argv=None) -> int:
         options["iterations"] = args.iterations
     if args.ants is not None:
         options["ants"] = args.ants
-    result = plan(spec, args.planner, seed=args.seed, aco_options=options)
+    result = plan(spec, args.planner, seed=args.seed, aco_options=options, order=args.order)
 
     if args.plot:
         from diagrams.plotting import plan_figure, save_figure
@@ -46,8 +54,10 @@ def main(argv=None) -> int:
 
         cspace = result.graph.cspace if result.graph else build_configuration_space(spec)
         title = f"{args.planner}: {result.length:.4f} m"
-        save_figure(plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title),
-                    args.plot)
+        if result.legs is not None:
+            title = f"{args.planner} legs, {result.order_solver} order: {result.length:.4f} m"
+        save_figure(plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title,
+                                order=result.order), args.plot)
     if args.json:
         print(json.dumps(result.to_json()))
     else:
@@ -56,6 +66,10 @@ def main(argv=None) -> int:
         print(f"length      {result.length:.4f} m")
         print(f"waypoints   {len(result.path)}")
         print(f"route       {route}")
+        if result.legs is not None:
+            visits = " -> ".join(["S", *(f"t{k}" for k in result.order), "T"])
+            print(f"order       {visits} ({result.order_solver}, targets 0-based)")
+            print(f"legs        {len(result.legs)}")
         print(f"time        {1000 * result.time_s:.1f} ms")
         if result.history is not None:
             print(f"iterations  {len(result.history)} (best first found at {result.best_iteration})")

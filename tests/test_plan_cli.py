@@ -134,3 +134,95 @@ def test_gcs_planner_json():
     assert data["length"] == pytest.approx(2 * math.hypot(0.4, 0.2) + math.hypot(0.4, 0.4)
                                            + math.hypot(0.2, 0.1), abs=1e-6)
     assert out.stderr == ""  # Drake's INFO logging is silenced
+
+
+EXPERIMENT = ROOT / "data" / "maps" / "paper-experiment-map.yaml"
+MISSION_TARGETS = [[0.2, 0.2], [1.0, 0.2], [1.8, 0.2], [1.8, 1.8], [1.0, 1.8], [0.2, 1.0]]
+
+
+def mission_file(tmp_path, **changes):
+    data = yaml.safe_load(EXPERIMENT.read_text())
+    data.update({"targets": MISSION_TARGETS, **changes})
+    return write_map(tmp_path, data, "mission.yaml")
+
+
+def test_mission_json_has_order_and_legs(tmp_path):
+    out = run(mission_file(tmp_path, robot_radius=0.14), "--planner", "visibility", "--order",
+              "exact", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert {"planner", "length", "path", "route", "time_s", "order", "legs"} <= set(data)
+    assert sorted(data["order"]) == list(range(6))
+    legs = data["legs"]
+    assert [leg["from"] for leg in legs] == ["start", *data["order"]]
+    assert [leg["to"] for leg in legs] == [*data["order"], "goal"]
+    assert legs[0]["path"][0] == [0.2, 1.8] and legs[-1]["path"][-1] == [1.6, 0.9]
+    for leg, k in zip(legs, data["order"]):
+        assert leg["path"][-1] == MISSION_TARGETS[k]  # each leg ends exactly at its target
+    for a, b in zip(legs, legs[1:]):
+        assert a["path"][-1] == b["path"][0]
+    assert data["length"] == pytest.approx(sum(leg["length"] for leg in legs))
+    for point in MISSION_TARGETS:
+        assert point in data["path"]
+
+
+def test_mission_default_order_is_improved_aco_and_plot_numbers_targets(tmp_path):
+    png = tmp_path / "mission.png"
+    out = run(mission_file(tmp_path), "--planner", "dijkstra", "--plot", png, "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["order_solver"] == "improved-aco"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_order_without_targets_is_a_mission_of_one_leg():
+    data = json.loads(run(TEXTBOOK, "--planner", "dijkstra", "--order", "nearest", "--json").stdout)
+    assert data["order"] == [] and len(data["legs"]) == 1
+    assert data["legs"][0]["from"] == "start" and data["legs"][0]["to"] == "goal"
+    assert data["route"] == [8, 7, 6, 12, 13, 11]
+
+
+MISSION_BAD = {
+    "target-outside": ({"targets": [[0.2, 0.2], [2.5, 1.0]]}, "targets[1]"),
+    "target-in-obstacle": ({"targets": [[0.6, 0.6]]}, "targets[0]"),
+    "target-in-inflated": ({"targets": [[0.45, 0.6]], "robot_radius": 0.1}, "inflated"),
+    "duplicate-targets": ({"targets": [[0.2, 0.2], [1.0, 0.2], [0.2, 0.2]]}, "duplicates"),
+    "target-is-start": ({"targets": [[0.2, 1.8]]}, "is the start"),
+    "targets-not-points": ({"targets": [0.2, 0.2]}, "targets[0]: expected a point"),
+    "targets-not-a-list": ({"targets": "everywhere"}, "targets: expected a list"),
+    "unreachable": ({"targets": [[1.4, 1.4]], "obstacles": [
+        [[1.2, 1.2], [1.6, 1.2], [1.6, 1.25], [1.2, 1.25]], [[1.2, 1.55], [1.6, 1.55],
+        [1.6, 1.6], [1.2, 1.6]], [[1.2, 1.25], [1.25, 1.25], [1.25, 1.55], [1.2, 1.55]],
+        [[1.55, 1.25], [1.6, 1.25], [1.6, 1.55], [1.55, 1.55]]]}, "targets[0]"),
+    "exact-beyond-limit": ({"targets": [[0.1 + 0.12 * k, 0.1] for k in range(13)]},
+                           "at most 12 targets"),
+}
+
+
+def plan_in_process(capsys, *args):
+    """Run plan.py's main in this process (the same code path, without interpreter start-up)."""
+    import importlib.util
+
+    from planning.cli import run_main
+
+    spec = importlib.util.spec_from_file_location("plan_script", ROOT / "scripts" / "plan.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    with pytest.raises(SystemExit) as exit_info:
+        run_main(module.main, [str(a) for a in args])
+    return exit_info.value.code, capsys.readouterr()
+
+
+@pytest.mark.parametrize("case", sorted(MISSION_BAD))
+def test_bad_missions_exit_2_with_one_line(tmp_path, capsys, case):
+    changes, expected = MISSION_BAD[case]
+    path = mission_file(tmp_path, **changes)
+    code, out = plan_in_process(capsys, path, "--planner", "visibility", "--order", "exact")
+    assert code == 2, (case, out.out, out.err)
+    lines = out.err.strip().splitlines()
+    assert len(lines) == 1 and expected in lines[0], (case, out.err)
+
+
+def test_unknown_order_exits_2(tmp_path):
+    out = run(mission_file(tmp_path), "--planner", "dijkstra", "--order", "magic")
+    assert out.returncode == 2 and "--order" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1

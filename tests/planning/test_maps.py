@@ -104,3 +104,36 @@ def test_clearance_and_collision_of_paths():
     assert not path_collides(spec, [[0.2, 1.2], [1.8, 1.2]])
     assert path_clearance(spec, [[0.2, 1.2], [1.8, 1.2]]) == pytest.approx(0.0)
     assert math.isclose(Polygon(SQUARE).area, 0.16)
+
+
+@pytest.mark.parametrize("targets, match", [
+    ("abc", r"targets: expected a list"),
+    ({"x": 1}, r"targets: expected a list"),
+    ([[0.5, 0.5], [1.0]], r"targets\[1\]: expected a point"),
+    ([[0.5, "x"]], r"targets\[0\]\[1\]: expected a number"),
+    ([[0.5, 0.5], [2.5, 0.5]], r"targets\[1\]: \[2.5, 0.5\] is outside the bounds"),
+    ([[0.5, 0.5], [1.5, 1.5], [0.5, 0.5]], r"targets\[2\]: .* duplicates targets\[0\]"),
+    ([[0.2, 1.0]], r"targets\[0\]: .* is the start"),
+    ([[1.8, 1.0]], r"targets\[0\]: .* is the goal"),
+])
+def test_bad_targets_name_the_field(targets, match):
+    with pytest.raises(MapError, match=match):
+        parse_map(base(targets=targets))
+
+
+def test_targets_inside_an_obstacle_are_refused_with_the_radius():
+    spec = parse_map(base(targets=[[0.5, 0.5], [1.25, 1.0]]))  # 5 cm right of the square
+    build_configuration_space(spec)
+    with pytest.raises(MapError, match=r"targets\[1\]: .* inflated by robot_radius=0.1"):
+        build_configuration_space(spec.with_changes(robot_radius=0.1))
+    with pytest.raises(MapError, match=r"targets\[0\]: .* inside an obstacle"):
+        build_configuration_space(spec.with_changes(targets=[[1.0, 1.0]]))
+
+
+def test_targets_round_trip_and_default_to_none(tmp_path):
+    spec = parse_map(base(targets=[[0.5, 0.5], [1.5, 1.5]]))
+    assert spec.targets == ((0.5, 0.5), (1.5, 1.5))
+    path = tmp_path / "m.yaml"
+    path.write_text(dump_map(spec))
+    assert load_map(path) == spec
+    assert parse_map(base()).targets == () and "targets" not in dump_map(parse_map(base()))

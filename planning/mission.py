@@ -1,0 +1,403 @@
+"""Multi-target missions: the leg matrix, the order of the targets, and the mission path.
+
+A mission starts at S, visits every target of the map once, in an order chosen
+by one of :data:`planning.tour.ORDER_SOLVERS`, and ends at T (a round trip has
+T = S). It is a sequence of legs; a one-goal plan is a mission of one leg.
+
+Pipeline of :func:`plan_mission`:
+
+1. The configuration space is built once, and every target is checked to lie in
+   the part of free space that holds the start (else ``targets[k]: ... cannot be
+   reached``).
+2. The **leg matrix**: the cost of every pair among S, the targets and T, each
+   planned once with the chosen leg planner (any planner name) and reused in
+   reverse (leg costs are symmetric). The MAKLINK links, cells and link-to-link
+   network are built once; each leg only attaches its two end points to the
+   cells they lie in (:func:`graph_with_endpoints`). ``visibility`` legs use one
+   visibility graph over the reflex vertices and every mission point. S -> T is
+   not planned when there are targets (no mission uses it); pairs at the same
+   point (a round trip's T and S) are one node.
+3. The **order** of the targets on that matrix (:func:`planning.tour.solve_order`).
+4. The **mission path**: the legs in visiting order joined end to end, with the
+   index of each target's waypoint, from which the per-waypoint target flags of
+   the Drake planner system, the controller's dwell logic and the summary follow.
+
+Leg cost: the path's length [m] (:func:`leg_cost`). This is the seam for a
+travel-time cost model: a leg planner that minimises another cost passes it as
+``cost`` and the matrix, the order and the report follow it.
+
+Seeds: leg (i, j) of the ant colonies is seeded with ``[seed, i, j]`` (a numpy
+``SeedSequence``), the order colony with ``[seed, n + 2]``; with no targets the
+only leg uses ``seed`` itself, so a mission of one leg is exactly ``plan()``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Any, Callable
+
+import numpy as np
+import shapely
+from shapely.geometry import Point
+
+from planning.errors import NoPathError, PlanningError
+from planning.graph_search import dijkstra
+from planning.maklink import MaklinkGraph, build_maklink_graph
+from planning.maps import ConfigurationSpace, MapSpec, build_configuration_space
+from planning.tour import TourParameters, TourResult, solve_order
+from planning.visibility import visibility_nodes
+
+_GRAZE = 1e-9  # [m], as in planning.visibility
+_SAME_POINT = 1e-12  # [m]: mission points closer than this are one node
+
+
+def leg_cost(path: np.ndarray) -> float:
+    """The cost of a leg: its length [m] (the default cost model)."""
+    path = np.asarray(path, dtype=float)
+    return float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1))) if len(path) > 1 else 0.0
+
+
+@dataclasses.dataclass
+class Leg:
+    """One leg of a mission, from node ``origin`` to node ``destination``.
+
+    Nodes: 0 is the start, k + 1 is target k (0-based), n + 1 is the goal.
+
+    Attributes:
+        origin: the node it starts at.
+        destination: the node it ends at.
+        path: K x 2 points from origin to destination [m].
+        length: path length [m].
+        cost: its cost under the leg cost model (the length by default).
+        route: 1-based MAKLINK link numbers crossed (MAKLINK planners), else [].
+    """
+
+    origin: int
+    destination: int
+    path: np.ndarray
+    length: float
+    cost: float
+    route: list[int]
+
+    def reversed(self) -> "Leg":
+        """The same leg driven the other way."""
+        return Leg(self.destination, self.origin, self.path[::-1].copy(), self.length, self.cost,
+                   self.route[::-1])
+
+
+def node_name(node: int, targets: int) -> str | int:
+    """A node as the JSON names it: ``"start"``, ``"goal"``, or the 0-based target index."""
+    if node == 0:
+        return "start"
+    if node == targets + 1:
+        return "goal"
+    return node - 1
+
+
+@dataclasses.dataclass
+class LegMatrix:
+    """Every leg a mission may use, each planned once.
+
+    Attributes:
+        planner: the leg planner's name.
+        points: (n + 2) x 2 node positions: S, the targets, T [m].
+        cost: (n + 2) x (n + 2) leg costs; inf for pairs not planned (S -> T with targets).
+        legs: (i, j) with i < j -> the leg from i to j.
+        planned: number of legs actually planned (distinct point pairs).
+        time_s: time to build the matrix [s], with the shared graphs.
+    """
+
+    planner: str
+    points: np.ndarray
+    cost: np.ndarray
+    legs: dict[tuple[int, int], Leg]
+    planned: int
+    time_s: float
+
+    def leg(self, origin: int, destination: int) -> Leg:
+        """The leg from ``origin`` to ``destination`` (the stored one, reversed if need be)."""
+        if origin < destination:
+            return self.legs[(origin, destination)]
+        return self.legs[(destination, origin)].reversed()
+
+
+def graph_with_endpoints(base: MaklinkGraph, start, goal) -> MaklinkGraph:
+    """The MAKLINK network of ``base`` with other start and goal nodes (links and cells reused).
+
+    The link-to-link edges are copied; S and T are joined to the links of the cells
+    they lie in, and to each other when they share a cell (as in
+    :func:`planning.maklink.build_maklink_graph`).
+    """
+    n = len(base.links)
+    start = (float(start[0]), float(start[1]))
+    goal = (float(goal[0]), float(goal[1]))
+    spec = dataclasses.replace(base.cspace.map, start=start, goal=goal, targets=())
+    cspace = dataclasses.replace(base.cspace, map=spec)
+    nodes = np.vstack([base.nodes[:n], start, goal])
+    adjacency = {i: {j: w for j, w in base.adjacency[i].items() if j < n} for i in range(n)}
+    adjacency[n], adjacency[n + 1] = {}, {}
+    cell_links: dict[int, set[int]] = {}
+    for k, cells in enumerate(base.link_cells):
+        for c in cells:
+            cell_links.setdefault(c, set()).add(k)
+    tree = shapely.STRtree(base.cells)
+    members: dict[int, set[int]] = {}
+    for node, p in ((n, start), (n + 1, goal)):
+        for c in tree.query(Point(p), predicate="covered_by"):
+            members.setdefault(int(c), set(cell_links.get(int(c), ()))).add(node)
+    for group in members.values():
+        for a in (n, n + 1):
+            if a not in group:
+                continue
+            for b in group:
+                if b != a:
+                    w = float(np.linalg.norm(nodes[a] - nodes[b]))
+                    adjacency[a][b] = w
+                    adjacency[b][a] = w
+    return MaklinkGraph(cspace=cspace, links=base.links, cells=base.cells,
+                        link_cells=base.link_cells, nodes=nodes, adjacency=adjacency,
+                        given_links=base.given_links)
+
+
+class LegPlanner:
+    """Plans legs between any two points of one map, sharing the graphs across legs.
+
+    Args:
+        cspace: the configuration space (built once by the caller).
+        planner: any name of :data:`planning.planners.PLANNERS`.
+        aco_options: overrides of the ant colony parameters (ant colonies), or a
+            registered planner's own options.
+        points: the mission points, for the shared visibility graph.
+    """
+
+    def __init__(self, cspace: ConfigurationSpace, planner: str,
+                 aco_options: dict[str, Any] | None, points: np.ndarray):
+        from planning import planners  # the planner names and registry live there
+
+        if planner not in planners.PLANNERS:
+            raise PlanningError(f"planner: unknown planner {planner!r}; choose from "
+                                f"{', '.join(planners.PLANNERS)}")
+        self.planner = planner
+        self.cspace = cspace
+        self._options = dict(aco_options or {})
+        self._graph: MaklinkGraph | None = None
+        if planner == "visibility":
+            self._visibility(points)
+            return
+        if planner not in planners.MAKLINK_PLANNERS and planner not in planners._REGISTERED:
+            raise PlanningError(f"planner: {planner!r} needs Drake; import systems.gcs_planner "
+                                "to register it")
+        self._graph = build_maklink_graph(cspace)
+        if planner in ("aco", "improved-aco"):
+            from planning.aco import AcoParameters
+
+            self._parameters = AcoParameters.from_options(self._options)
+
+    @property
+    def graph(self) -> MaklinkGraph | None:
+        """The shared MAKLINK graph (None for visibility legs)."""
+        return self._graph
+
+    def _visibility(self, points: np.ndarray) -> None:
+        reflex = visibility_nodes(self.cspace)[:-2]
+        nodes = np.vstack([reflex, points]) if len(reflex) else np.asarray(points, dtype=float)
+        grown = self.cspace.free.buffer(_GRAZE, join_style="mitre")
+        shapely.prepare(grown)
+        i, j = np.triu_indices(len(nodes), k=1)
+        segments = shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1))
+        visible = shapely.covers(grown, segments)
+        adjacency: dict[int, dict[int, float]] = {k: {} for k in range(len(nodes))}
+        for a, b in zip(i[visible], j[visible]):
+            w = float(np.linalg.norm(nodes[a] - nodes[b]))
+            adjacency[int(a)][int(b)] = w
+            adjacency[int(b)][int(a)] = w
+        self._vis_nodes, self._vis_adjacency, self._vis_offset = nodes, adjacency, len(reflex)
+
+    def plan(self, origin: int, destination: int, a, b, seed) -> tuple[np.ndarray, list[int]]:
+        """The path from point ``a`` (mission node ``origin``) to ``b``, and its 1-based route."""
+        from planning import planners
+
+        if self.planner == "visibility":
+            order, _ = dijkstra(self._vis_adjacency, self._vis_offset + origin,
+                                self._vis_offset + destination)
+            return self._vis_nodes[order].copy(), []
+        graph = graph_with_endpoints(self._graph, a, b)
+        if self.planner in planners.MAKLINK_PLANNERS:
+            route, _ = planners.dijkstra_route(graph)
+            if self.planner == "dijkstra":
+                path = graph.nodes[[graph.start_node, *route, graph.goal_node]]
+            else:
+                from planning.aco import optimise_route
+
+                path = optimise_route(graph, route, self._parameters,
+                                      improved=(self.planner == "improved-aco"), seed=seed).path
+            return np.asarray(path, dtype=float), [k + 1 for k in route]
+        path, _, route = planners._REGISTERED[self.planner](graph, dict(self._options))
+        return np.asarray(path, dtype=float), [k + 1 for k in route]
+
+
+def check_reachable(cspace: ConfigurationSpace) -> None:
+    """Refuse targets (and a goal) outside the part of free space that holds the start.
+
+    Raises:
+        NoPathError: naming the first unreachable target, or the goal.
+    """
+    spec = cspace.map
+    components = cspace.components()
+    home = [c for c in components if c.covers(Point(spec.start))]
+    if not home:
+        return  # the start's own check (build_configuration_space) reports this
+    region = home[0].buffer(_GRAZE, join_style="mitre")
+    for k, p in enumerate(spec.targets):
+        if not region.covers(Point(p)):
+            raise NoPathError(f"targets[{k}]: {list(p)} cannot be reached from the start "
+                              "(no collision-free path)")
+    if not region.covers(Point(spec.goal)):
+        raise NoPathError("no collision-free path joins the start and the goal")
+
+
+def leg_matrix(spec: MapSpec, planner: str, *, seed: int = 0,
+               aco_options: dict[str, Any] | None = None,
+               cspace: ConfigurationSpace | None = None,
+               cost: Callable[[np.ndarray], float] = leg_cost) -> tuple[LegMatrix, LegPlanner]:
+    """Plan every leg among S, the targets and T once.
+
+    Args:
+        spec: the map, with its ``targets``.
+        planner: the leg planner (any name of :data:`planning.planners.PLANNERS`).
+        seed: the mission seed (see the module docstring for each leg's seed).
+        aco_options: ant colony overrides for the legs.
+        cspace: the configuration space, if already built.
+        cost: the leg cost model (default: length [m]).
+
+    Raises:
+        PlanningError: for a bad planner or options; NoPathError for an unreachable point.
+    """
+    t0 = time.perf_counter()
+    cspace = cspace if cspace is not None else build_configuration_space(spec)
+    check_reachable(cspace)
+    n = len(spec.targets)
+    points = np.array([spec.start, *spec.targets, spec.goal], dtype=float).reshape(-1, 2)
+    legs_planner = LegPlanner(cspace, planner, aco_options, points)
+    size = n + 2
+    matrix = np.full((size, size), np.inf)
+    np.fill_diagonal(matrix, 0.0)
+    legs: dict[tuple[int, int], Leg] = {}
+    by_points: dict[tuple, Leg] = {}
+    planned = 0
+    for i in range(size):
+        for j in range(i + 1, size):
+            if n > 0 and (i, j) == (0, size - 1):
+                continue  # S -> T: no mission with targets uses it
+            a, b = points[i], points[j]
+            key = (tuple(a), tuple(b))
+            if key in by_points:
+                leg = by_points[key]
+                leg = Leg(i, j, leg.path.copy(), leg.length, leg.cost, list(leg.route))
+            elif (tuple(b), tuple(a)) in by_points:
+                stored = by_points[(tuple(b), tuple(a))]
+                leg = Leg(i, j, stored.path[::-1].copy(), stored.length, stored.cost,
+                          stored.route[::-1])
+            elif math.dist(a, b) <= _SAME_POINT:
+                leg = Leg(i, j, np.array([a, b]), 0.0, 0.0, [])
+            else:
+                leg_seed = seed if n == 0 else np.random.default_rng([seed, i, j])
+                path, route = legs_planner.plan(i, j, a, b, leg_seed)
+                path = np.asarray(path, dtype=float).copy()
+                path[0], path[-1] = a, b
+                leg = Leg(i, j, path, leg_cost(path), float(cost(path)), route)
+                planned += 1
+                by_points[key] = leg
+            legs[(i, j)] = leg
+            matrix[i, j] = matrix[j, i] = leg.cost
+    return (LegMatrix(planner, points, matrix, legs, planned, time.perf_counter() - t0),
+            legs_planner)
+
+
+@dataclasses.dataclass
+class Mission:
+    """A planned mission.
+
+    Attributes:
+        matrix: the leg matrix it was ordered on.
+        tour: the order of the targets and its cost.
+        legs: the legs in visiting order, oriented.
+        path: the whole path from S through every target to T [m].
+        target_waypoints: index in ``path`` of each target's waypoint, in visiting order.
+        length: length of ``path`` [m].
+        time_s: planning time from map to mission [s].
+        graph: the shared MAKLINK graph (MAKLINK planners), else None.
+    """
+
+    matrix: LegMatrix
+    tour: TourResult
+    legs: list[Leg]
+    path: np.ndarray
+    target_waypoints: list[int]
+    length: float
+    time_s: float
+    graph: MaklinkGraph | None = None
+
+    @property
+    def target_flags(self) -> np.ndarray:
+        """One bool per waypoint of ``path``: True where it is a target."""
+        flags = np.zeros(len(self.path), dtype=bool)
+        flags[self.target_waypoints] = True
+        return flags
+
+
+def join_legs(legs: list[Leg]) -> tuple[np.ndarray, list[int]]:
+    """The legs joined end to end (shared end points once), and the index of each leg's end."""
+    points = [np.asarray(legs[0].path[:1], dtype=float)]
+    ends = []
+    count = 1
+    for leg in legs:
+        tail = np.asarray(leg.path[1:], dtype=float)
+        points.append(tail)
+        count += len(tail)
+        ends.append(count - 1)
+    return np.vstack(points), ends
+
+
+def plan_mission(spec: MapSpec, planner: str, *, order: str = "improved-aco", seed: int = 0,
+                 aco_options: dict[str, Any] | None = None,
+                 tour_options: dict[str, Any] | None = None,
+                 cost: Callable[[np.ndarray], float] = leg_cost) -> Mission:
+    """Plan a mission: the leg matrix, the order of the targets, the joined path.
+
+    Args:
+        spec: the map; its ``targets`` are visited between start and goal.
+        planner: the leg planner.
+        order: the order solver (:data:`planning.tour.ORDER_SOLVERS`).
+        seed: seeds the leg colonies and the order colony.
+        aco_options: ant colony overrides for the legs.
+        tour_options: overrides of :class:`planning.tour.TourParameters`.
+        cost: the leg cost model (default: length [m]).
+
+    Raises:
+        PlanningError: for bad input (naming the field), NoPathError when a target
+            or the goal cannot be reached, ParameterError for ``exact`` beyond its limit.
+    """
+    t0 = time.perf_counter()
+    from planning.tour import EXACT_LIMIT, ORDER_SOLVERS
+
+    if order not in ORDER_SOLVERS:
+        raise PlanningError(f"order: unknown order solver {order!r}; choose from "
+                            f"{', '.join(ORDER_SOLVERS)}")
+    n = len(spec.targets)
+    if order == "exact" and n > EXACT_LIMIT:
+        raise PlanningError(f"order: exact (Held-Karp) handles at most {EXACT_LIMIT} targets, "
+                            f"got {n}; use improved-aco")
+    parameters = TourParameters.from_options(dict(tour_options or {}))
+    matrix, legs_planner = leg_matrix(spec, planner, seed=seed, aco_options=aco_options,
+                                      cost=cost)
+    tour = solve_order(matrix.cost, order, seed=np.random.default_rng([seed, n + 2]),
+                       parameters=parameters)
+    nodes = [0, *(k + 1 for k in tour.order), n + 1]
+    legs = [matrix.leg(a, b) for a, b in zip(nodes, nodes[1:])]
+    path, ends = join_legs(legs)
+    return Mission(matrix=matrix, tour=tour, legs=legs, path=path, target_waypoints=ends[:-1],
+                   length=leg_cost(path), time_s=time.perf_counter() - t0,
+                   graph=legs_planner.graph)
