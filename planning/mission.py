@@ -166,7 +166,7 @@ class LegPlanner:
 
     Args:
         cspace: the configuration space (built once by the caller).
-        planner: any name of :data:`planning.planners.PLANNERS`.
+        planner: any name of :func:`planning.planners.planner_names`.
         aco_options: overrides of the ant colony parameters (ant colonies), or a
             registered planner's own options.
         points: the mission points, for the shared visibility graph.
@@ -176,9 +176,9 @@ class LegPlanner:
                  aco_options: dict[str, Any] | None, points: np.ndarray):
         from planning import planners  # the planner names and registry live there
 
-        if planner not in planners.PLANNERS:
+        if planner not in planners.planner_names():
             raise PlanningError(f"planner: unknown planner {planner!r}; choose from "
-                                f"{', '.join(planners.PLANNERS)}")
+                                f"{', '.join(planners.planner_names())}")
         self.planner = planner
         self.cspace = cspace
         self._options = dict(aco_options or {})
@@ -266,7 +266,7 @@ def leg_matrix(spec: MapSpec, planner: str, *, seed: int = 0,
 
     Args:
         spec: the map, with its ``targets``.
-        planner: the leg planner (any name of :data:`planning.planners.PLANNERS`).
+        planner: the leg planner (any name of :func:`planning.planners.planner_names`).
         seed: the mission seed (see the module docstring for each leg's seed).
         aco_options: ant colony overrides for the legs.
         cspace: the configuration space, if already built.
