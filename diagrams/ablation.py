@@ -38,7 +38,7 @@ from planning.io import read_text
 METRICS = (
     ("time_to_goal_s", "time to goal [s]"),
     ("max_cross_track_error_m", "max cross-track error [m]"),
-    ("min_clearance_m", "min clearance [m]"),
+    ("hull_clearance_m", "hull clearance [m]"),
 )
 
 
@@ -288,13 +288,13 @@ def markdown(table: dict[str, Any]) -> str:
     for axis, rows in table.items():
         lines += [f"### {axis}", "",
                   "| value | runs | success | time to goal [s] | max cross-track [mm] | "
-                  "min clearance [mm] |", "|---|---:|---:|---:|---:|---:|"]
+                  "hull clearance [mm] |", "|---|---:|---:|---:|---:|---:|"]
         for value, row in rows.items():
             def cell(key, scale):
                 m = row[key]
                 return "-" if m is None else f"{scale * m['median']:.1f} (IQR {scale * m['iqr']:.1f})"
             lines.append(f"| {value} | {row['runs']} | {row['success_rate']:.2f} | "
                          f"{cell('time_to_goal_s', 1)} | {cell('max_cross_track_error_m', 1000)} | "
-                         f"{cell('min_clearance_m', 1000)} |")
+                         f"{cell('hull_clearance_m', 1000)} |")
         lines.append("")
     return "\n".join(lines)

@@ -13,13 +13,15 @@ Subsystem kinds (an ablation is a YAML edit):
 - ``controller.kind``: ``los`` (line-of-sight waypoint controller);
 - ``current.kind``: ``none``, ``constant`` or ``sinusoidal``.
 
-Robot radius: ``map.robot_radius`` (from the map file unless overridden here) is
-the radius of the robot's footprint, used both to inflate the map for planning
-and to judge clearance. The paper plans for a point (radius 0). The hydrodynamic
-hull radius is ``plant.sphere.radius``, a separate physical parameter.
-``planner.safety_margin`` adds a margin for planning only, so the tracking
-error has room; with a margin, a map's given ``free_links`` (drawn for the
-uninflated map) are not used.
+Robot radius: the hull (``plant.sphere.radius``, 0.14 m) is what collides. By
+default (``planner.plan_for_hull: true``) the map's ``robot_radius`` is raised
+to the hull radius when it is smaller, so the planner keeps the whole hull
+clear; ``planner.safety_margin`` then goes on top, for planning only, so the
+tracking error has room. With ``plan_for_hull: false`` a scenario plans on the
+map's own radius (the paper plans for a point, radius 0); the summary still
+judges ``collided`` and ``hull_clearance_m`` on the hull, so the overlap shows.
+Whenever the radius grows, a map's given ``free_links`` (drawn for the
+uninflated map) are replaced by our own.
 """
 
 
@@ -75,7 +77,11 @@ class MapSection:
 @dataclasses.dataclass
 class PlannerSection:
     kind: str = "improved-aco"  # a planner name (see planning.planners.PLANNERS)
-    safety_margin: float = 0.0  # extra inflation for planning only [m]
+    safety_margin: float = 0.0  # extra inflation for planning only, on top of the radius [m]
+    # Raise the map's robot_radius to the hull radius (plant.sphere.radius) when smaller.
+    # False plans on the map's own radius (the paper's point robot); collisions are
+    # still judged for the hull.
+    plan_for_hull: bool = True
     aco: AcoParameters = dataclasses.field(default_factory=AcoParameters)  # ant colonies
 
 
@@ -298,6 +304,20 @@ def resolve_map(section: MapSection, base: Path) -> MapSpec:
     if section.free_links is not None and not section.ignore_free_links:
         data["free_links"] = section.free_links
     return parse_map(data, source="map")
+
+
+def footprint_map(spec: MapSpec, hull_radius: float, plan_for_hull: bool = True) -> MapSpec:
+    """The map with its robot_radius raised to the hull radius [m] when smaller (given links dropped).
+
+    Returns ``spec`` unchanged when ``plan_for_hull`` is false or the radius is already
+    at least the hull's.
+
+    Raises:
+        MapError: when the hull does not fit (start or goal too close to an obstacle or wall).
+    """
+    if not plan_for_hull or spec.robot_radius >= hull_radius:
+        return spec
+    return spec.with_changes(robot_radius=hull_radius, free_links=None)
 
 
 def planning_map(spec: MapSpec, safety_margin: float) -> MapSpec:

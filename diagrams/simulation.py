@@ -28,7 +28,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput, RandomSource
 from shapely.geometry import Polygon, box
 
-from diagrams.scenario import Scenario, planning_map, resolve_map
+from diagrams.scenario import Scenario, footprint_map, planning_map, resolve_map
 from planning.io import atomic_write, atomic_write_json, atomic_write_text
 from planning.maps import MapSpec
 from systems.guidance import cross_track_distance
@@ -50,7 +50,7 @@ class SimulationDiagram:
 
     diagram: Diagram
     scenario: Scenario
-    map: MapSpec  # the map of the scenario (clearance is judged on it)
+    map: MapSpec  # the map of the scenario, its robot_radius raised to the hull's if planned so
     systems: dict[str, Any]
     loggers: dict[str, Any]
 
@@ -66,7 +66,8 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
         ValueError: for a bad map or parameters (MapError, ScenarioError, ...).
     """
     s = scenario
-    spec = resolve_map(s.map, Path.cwd() if base_dir is None else base_dir)
+    spec = footprint_map(resolve_map(s.map, Path.cwd() if base_dir is None else base_dir),
+                         s.plant.sphere.radius, s.planner.plan_for_hull)
     builder = DiagramBuilder()
     systems: dict[str, Any] = {}
 
@@ -145,8 +146,9 @@ class SimulationResult:
     map: MapSpec
 
 
-def _signed_clearance(spec: MapSpec, xy: np.ndarray) -> np.ndarray:
-    """Distance [m] from each robot disc to the nearest real obstacle or wall; negative inside."""
+def signed_clearance(spec: MapSpec, xy: np.ndarray, radius: float) -> np.ndarray:
+    """Distance [m] from each disc of ``radius`` [m] at xy (K x 2) to the nearest real obstacle
+    or wall; negative when they overlap (by the depth of the overlap)."""
     points = shapely.points(xy)
     workspace = box(*spec.bounds)
     d = shapely.distance(workspace.exterior, points)
@@ -156,7 +158,7 @@ def _signed_clearance(spec: MapSpec, xy: np.ndarray) -> np.ndarray:
         e = shapely.distance(polygon.exterior, points)
         e = np.where(shapely.contains(polygon, points), -e, e)
         d = np.minimum(d, e)
-    return d - spec.robot_radius
+    return d - radius
 
 
 def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult:
@@ -219,7 +221,9 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
     reached_rows = np.nonzero(status[:, 1] > 0.5)[0]
     time_to_goal = (float(t[reached_rows[0]]) if len(reached_rows) else sim_time) if reached \
         else None
-    clearance = _signed_clearance(spec, np.vstack([xy, final_xy]))
+    path_xy = np.vstack([xy, final_xy])
+    clearance = signed_clearance(spec, path_xy, spec.robot_radius)
+    hull_clearance = float(np.min(signed_clearance(spec, path_xy, s.plant.sphere.radius)))
     cross_track = cross_track_distance(waypoints, xy)
     summary = {
         "scenario": s.name,
@@ -227,7 +231,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
         "time_to_goal_s": time_to_goal,
         "final_position_error_m": float(np.hypot(*(final_xy - np.asarray(spec.goal)))),
         "min_clearance_m": float(np.min(clearance)),
-        "collided": bool(np.min(clearance) < 0),
+        "hull_clearance_m": hull_clearance,
+        "collided": bool(hull_clearance < 0),
         "planned_length_m": float(plan_result.length),
         "travelled_length_m": float(np.sum(np.linalg.norm(np.diff(
             np.vstack([xy, final_xy]), axis=0), axis=1))),
@@ -258,8 +263,8 @@ def summary_line(summary: dict[str, Any]) -> str:
             f"{f' in {ttg:.1f} s' if ttg is not None else ''}; "
             f"planned {summary['planned_length_m']:.3f} m, travelled "
             f"{summary['travelled_length_m']:.3f} m; max cross-track "
-            f"{1000 * summary['max_cross_track_error_m']:.1f} mm; min clearance "
-            f"{1000 * summary['min_clearance_m']:.1f} mm; final error "
+            f"{1000 * summary['max_cross_track_error_m']:.1f} mm; hull clearance "
+            f"{1000 * summary['hull_clearance_m']:.1f} mm; final error "
             f"{1000 * summary['final_position_error_m']:.1f} mm; RTF "
             f"{summary['real_time_factor']:.0f} "
             f"({summary['planner']}/{summary['plant']}/{summary['sensor']}, "

@@ -1,6 +1,8 @@
 # The paper's experiment (Sec. V, Table I field), on land: the robot crawls the
-# 200 x 200 cm test field while the NDI tracker follows it. Planned for a point
-# robot as in the paper, with a 3 cm planning margin for the tracking error.
+# 200 x 200 cm test field while the NDI tracker follows it. The paper plans for
+# a point; we plan for the hull (the default, planner.plan_for_hull: true: the
+# map's radius is raised to the hull's 0.14 m), with a 3 cm margin for the
+# tracking error, so the 0.28 m sphere keeps clear of the obstacles.
 name: paper-experiment-land
 map:
   file: ../data/maps/paper-experiment-map.yaml

@@ -1,13 +1,15 @@
-# The textbook map in water with a 2 cm/s current flowing towards -y (about a
-# fifth of the cruise speed), its speed swinging by +-50 % over 20 s.
+# The textbook map scaled x2 (a 4 x 4 m pool) in water with a 2 cm/s current flowing towards -y (about a
+# fifth of the cruise speed), its speed swinging by +-50 % over 20 s. The current
+# pushes the robot towards the lower triangle in the 0.4 m gap before the goal, so
+# the planning margin is 5 cm (3 cm let the hull touch it).
 name: water-current
 map:
-  file: ../data/maps/textbook-map.yaml
+  file: ../data/maps/textbook-map-x2.yaml
 random_seed: 3
 simulation_duration: 120.0
 planner:
   kind: improved-aco
-  safety_margin: 0.03
+  safety_margin: 0.05
 plant:
   kind: water
 sensor:

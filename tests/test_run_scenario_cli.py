@@ -13,9 +13,9 @@ from diagrams.simulation import TRAJECTORY_COLUMNS
 ROOT = Path(__file__).resolve().parents[1]
 WATER = ROOT / "scenarios" / "paper-textbook-water.yaml"
 SUMMARY_KEYS = {"reached_goal", "time_to_goal_s", "final_position_error_m", "min_clearance_m",
-                "planned_length_m", "travelled_length_m", "max_cross_track_error_m",
-                "sim_time_s", "wall_time_s", "real_time_factor", "planner", "plant", "sensor",
-                "controller", "seed"}
+                "hull_clearance_m", "planned_length_m", "travelled_length_m",
+                "max_cross_track_error_m", "sim_time_s", "wall_time_s", "real_time_factor",
+                "planner", "plant", "sensor", "controller", "seed"}
 
 
 def run(*args):

@@ -57,7 +57,7 @@ def test_bad_sweeps_are_refused(tmp_path, changes, message):
 def test_summary_by_hand():
     def rec(value, ok, reached=True, ttg=10.0, xte=0.01, clr=0.02):
         summary = {"reached_goal": reached, "collided": False, "time_to_goal_s": ttg,
-                   "max_cross_track_error_m": xte, "min_clearance_m": clr}
+                   "max_cross_track_error_m": xte, "hull_clearance_m": clr}
         return {"axes": {"a": value}, "ok": ok, "summary": summary if ok else None}
 
     records = [rec("x", True, ttg=10.0), rec("x", True, ttg=20.0), rec("x", True, ttg=30.0),

@@ -21,6 +21,7 @@ TOLERANCE = {
     "sim_time_s": 0.5,  # [s]
     "final_position_error_m": 0.005,  # [m]
     "min_clearance_m": 0.005,  # [m]
+    "hull_clearance_m": 0.005,  # [m]
     "planned_length_m": 0.002,  # [m]
     "travelled_length_m": 0.01,  # [m]
     "max_cross_track_error_m": 0.005,  # [m]
@@ -52,11 +53,11 @@ def test_every_scenario_builds_and_runs_briefly(path):
     assert len(result.trajectory) == pytest.approx(2.0 / scenario.log_period + 1, abs=1)
 
 
-@pytest.mark.parametrize("name", [p.stem for p in PAPER])
-def test_paper_scenarios_reach_the_goal_without_collision(full_runs, name):
+@pytest.mark.parametrize("name", [p.stem for p in SCENARIOS])
+def test_every_scenario_reaches_the_goal_without_a_hull_collision(full_runs, name):
     s = full_runs[name].summary
     assert s["reached_goal"] and not s["collided"]
-    assert s["min_clearance_m"] > 0
+    assert s["hull_clearance_m"] >= 0  # the 0.14 m hull, not a point
     assert s["final_position_error_m"] <= 0.03  # the goal tolerance
 
 
