@@ -173,10 +173,11 @@ def test_the_readme_python_api_block_runs(monkeypatch, capsys):
     for block in blocks:
         exec(compile(block, "README.md", "exec"), namespace)
     # The first block runs the ideal sensor for 5 s: the logs end at 5 s and the
-    # robot has left the start (0.2, 1.8) m; at most 0.23 m/s top speed x 5 s.
+    # robot has left the start (0.4, 3.6) m of the x2 textbook map; at most 0.23 m/s top
+    # speed x 5 s.
     log = namespace["log"]
     assert log.sample_times()[-1] == pytest.approx(5.0)
-    moved = np.hypot(log.data()[0, -1] - 0.2, log.data()[1, -1] - 1.8)
+    moved = np.hypot(log.data()[0, -1] - 0.4, log.data()[1, -1] - 3.6)
     assert 0.1 < moved < 0.23 * 5.0
     assert capsys.readouterr().out.strip()
     # The second block registers the offset sensor: YAML selects it, and it measures x + 1 cm.
