@@ -1,13 +1,17 @@
 """Plan a path on a map file.
 
     python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
+        [--order {given,nearest,aco,improved-aco,exact}]
         [--seed N] [--iterations N] [--ants N] [--local-search {none,best,iteration}]
         [--routes [K]] [--json] [--plot FILE.png|.pdf|.svg]
 
 ``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
 time_s, and for ant colonies history and best_iteration; with a local search also
-local_search, length_before_polish [m] and route_candidates). Bad input exits 2
-with one line on stderr.
+local_search, length_before_polish [m] and route_candidates). A map with ``targets``
+is a mission: ``--planner`` plans its legs, ``--order`` (default improved-aco)
+orders the targets, and the JSON adds order_solver, ``order`` (0-based indices
+into ``targets`` in visiting order) and ``legs`` (from, to, length, path, route).
+Bad input exits 2 with one line on stderr.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from planning.aco import LOCAL_SEARCH_MODES, MAX_ANTS, MAX_ITERATIONS
 from planning.cli import ArgumentParser, output_file, positive_int, run_main
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
+from planning.tour import ORDER_SOLVERS
 
 PLOT_FORMATS = ("png", "pdf", "svg")
 
@@ -36,6 +41,9 @@ def main(argv=None) -> int:
     parser.add_argument("--routes", type=positive_int, nargs="?", const=5, metavar="K",
                         help="ant colonies with a local search: polish the K shortest routes "
                              "(Yen) and keep the best (K = 5 when given without a value)")
+    parser.add_argument("--order", choices=ORDER_SOLVERS, metavar="SOLVER",
+                        help="order of a mission's targets, one of: " + ", ".join(ORDER_SOLVERS)
+                        + " (default improved-aco; without targets: a mission of one leg)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--plot", help="write a figure of map, links, graph and path "
                         "(.png, .pdf or .svg)")
@@ -59,7 +67,7 @@ def main(argv=None) -> int:
         options["iterations"] = args.iterations
     if args.ants is not None:
         options["ants"] = args.ants
-    result = plan(spec, args.planner, seed=args.seed, aco_options=options)
+    result = plan(spec, args.planner, seed=args.seed, aco_options=options, order=args.order)
 
     if plot:
         from diagrams.plotting import plan_figure, save_figure
@@ -68,11 +76,13 @@ def main(argv=None) -> int:
         cspace = result.graph.cspace if result.graph else build_configuration_space(spec)
         title = f"{args.planner}: {result.length:.4f} m"
         paths = [(args.planner, result.path)]
-        if result.path_before_polish is not None:
+        if result.legs is not None:
+            title = f"{args.planner} legs, {result.order_solver} order: {result.length:.4f} m"
+        elif result.path_before_polish is not None:
             title = (f"{args.planner} + local search: {result.length_before_polish:.4f} m "
                      f"-> {result.length:.4f} m")
             paths = [("polished", result.path), ("grid walk", result.path_before_polish)]
-        figure = plan_figure(spec, result.graph, cspace, paths, title)
+        figure = plan_figure(spec, result.graph, cspace, paths, title, order=result.order)
         try:
             save_figure(figure, plot)
         except OSError as e:
@@ -85,6 +95,10 @@ def main(argv=None) -> int:
         print(f"length      {result.length:.4f} m")
         print(f"waypoints   {len(result.path)}")
         print(f"route       {route}")
+        if result.legs is not None:
+            visits = " -> ".join(["S", *(f"t{k}" for k in result.order), "T"])
+            print(f"order       {visits} ({result.order_solver}, targets 0-based)")
+            print(f"legs        {len(result.legs)}")
         print(f"time        {1000 * result.time_s:.1f} ms")
         if result.history is not None:
             print(f"iterations  {len(result.history)} (best first found at {result.best_iteration})")

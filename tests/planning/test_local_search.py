@@ -122,3 +122,15 @@ def test_candidate_routes_are_network_routes_best_first(seed):
     lengths = [c.polished.length for c in candidates]
     assert lengths == sorted(lengths) and lengths[0] >= exact - 1e-9
     assert len({tuple(c.route) for c in candidates}) == len(candidates)  # distinct
+
+
+def test_mission_legs_are_polished(experiment_map):
+    spec = experiment_map.with_changes(targets=((0.2, 0.2), (1.8, 0.2)))
+    options = {"iterations": 10}
+    plain = plan(spec, "aco", seed=1, aco_options=options, order="given")
+    polished = plan(spec, "aco", seed=1, aco_options={**options, "local_search": "best"},
+                    order="given")
+    exact = plan(spec, "visibility", order="given")
+    assert exact.length - 1e-9 <= polished.length <= plain.length + 1e-12
+    for leg in polished.legs:  # each leg is the polished walk of its route
+        assert leg.length <= [p for p in plain.legs if p.origin == leg.origin][0].length + 1e-12
