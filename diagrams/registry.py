@@ -24,7 +24,8 @@ Port contracts (name: size; "abstract" is an N x 2 waypoint array [m]):
 - planner: output ``waypoints`` (abstract); optional input ``seed_draw`` (1,
   uniform random; fed from the diagram's seed); a method ``get_plan(context)``
   returning an object with ``path`` (N x 2 [m]) and ``length`` [m].
-- plant: input ``jet_thrusts`` (4) [N]; optional input ``current`` (2) [m/s];
+- plant: input ``jet_thrusts`` (4) [N]; optional inputs ``current`` (2) [m/s] and
+  ``current_acceleration`` (2) [m/s^2];
   output ``state`` (6): x, y [m], psi [rad], u, v [m/s], r [rad/s]; a method
   ``set_pose(context, (x, y, psi))`` (subclass :class:`systems.plant_base.PlanarPlant`).
 - sensor: input ``state`` (6); outputs ``measured_pose`` (3) [m, m, rad] and
@@ -32,8 +33,9 @@ Port contracts (name: size; "abstract" is an N x 2 waypoint array [m]):
 - controller: inputs ``waypoints`` (abstract), ``measured_pose`` (3),
   ``measurement_valid`` (1); outputs ``jet_thrusts`` (4) [N] and ``status`` (2):
   active waypoint index, goal reached 0/1.
-- current: output ``velocity`` (2) [m/s], world frame; a factory may return
-  None (kind ``none``: no current).
+- current: output ``velocity`` (2) [m/s], world frame, and optionally
+  ``acceleration`` (2) [m/s^2] (connected to the plant's ``current_acceleration``
+  when both have it); a factory may return None (kind ``none``: no current).
 
 Kinds registered in a Python session exist in that process only: a sweep's
 ``spawn`` workers see the built-in kinds and those registered by modules they
@@ -43,6 +45,7 @@ import.
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any, Callable
 
 from pydrake.common import RandomDistribution
@@ -88,7 +91,8 @@ SLOTS: dict[str, Slot] = {
     "planner": Slot(inputs={}, outputs={"waypoints": ABSTRACT},
                     optional_inputs={"seed_draw": 1}, methods=("get_plan",)),
     "plant": Slot(inputs={"jet_thrusts": 4}, outputs={"state": 6},
-                  optional_inputs={"current": 2}, methods=("set_pose",)),
+                  optional_inputs={"current": 2, "current_acceleration": 2},
+                  methods=("set_pose",)),
     "sensor": Slot(inputs={"state": 6}, outputs={"measured_pose": 3, "measurement_valid": 1}),
     "controller": Slot(inputs={"waypoints": ABSTRACT, "measured_pose": 3,
                                "measurement_valid": 1},
@@ -281,7 +285,13 @@ def _ideal_sensor(section, build: BuildContext):
 
 def _los_controller(section, build: BuildContext):
     plant = build.scenario.plant
-    return WaypointController(section.los, plant.sphere, plant.jets)
+    # The speed profile respects the plant mode's speed limit: the gait limit on land.
+    # A crawler stops at zero thrust; a swimmer coasts (the controller brakes it when it
+    # holds without measurements).
+    land = plant.kind == "land"
+    speed_limit = plant.land.max_speed if land else math.inf
+    return WaypointController(section.los, plant.sphere, plant.jets, speed_limit,
+                              coasting_plant=not land)
 
 
 def _no_current(section, build: BuildContext):

@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -97,6 +98,12 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
             raise ScenarioError(f"current.kind {s.current.kind!r}: plant.kind "
                                 f"{s.plant.kind!r} has no current input port")
         builder.Connect(current.GetOutputPort("velocity"), plant.GetInputPort("current"))
+        if current.HasOutputPort("acceleration") and plant.HasInputPort("current_acceleration"):
+            builder.Connect(current.GetOutputPort("acceleration"),
+                            plant.GetInputPort("current_acceleration"))
+        if s.plant.kind == "land":
+            warnings.warn(f"scenario {s.name or '(unnamed)'}: current.kind is {s.current.kind!r} "
+                          "but the land plant ignores the water current", stacklevel=2)
 
     # 3. The sensor measures the plant.
     sensor = add_slot("sensor", s.sensor)
@@ -215,9 +222,28 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
     clearance = signed_clearance(spec, path_xy, spec.robot_radius)
     hull_clearance = float(np.min(signed_clearance(spec, path_xy, s.plant.sphere.radius)))
     cross_track = cross_track_distance(waypoints, xy)
+    # Saturation: the share of controller ticks (log samples up to the goal) in which a
+    # commanded jet is at T_max.
+    t_max = s.plant.jets.max_thrust
+    until = t <= (time_to_goal if time_to_goal is not None else math.inf)
+    saturated = np.max(thrusts[until], axis=1) >= t_max * (1.0 - 1e-9) if until.any() \
+        else np.zeros(0, bool)
+    lost_longest, lost_at_end = tracking_gaps(valid[:, 0] > 0.5, s.log_period)
+    reason = None
+    if not reached:
+        max_dr = s.controller.los.max_dead_reckoning
+        if lost_at_end > max_dr:
+            reason = (f"tracking lost: no valid sample for the last {lost_at_end:.1f} s (the "
+                      f"controller holds after {max_dr:g} s of dead reckoning)")
+        elif lost_longest > max_dr:
+            reason = (f"time limit reached; tracking was lost for up to {lost_longest:.1f} s "
+                      f"(the controller holds after {max_dr:g} s of dead reckoning)")
+        else:
+            reason = "time limit reached"
     summary = {
         "scenario": s.name,
         "reached_goal": reached,
+        "not_reached_reason": reason,
         "time_to_goal_s": time_to_goal,
         "final_position_error_m": float(np.hypot(*(final_xy - np.asarray(spec.goal)))),
         "min_clearance_m": float(np.min(clearance)),
@@ -227,6 +253,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
         "travelled_length_m": float(np.sum(np.linalg.norm(np.diff(
             np.vstack([xy, final_xy]), axis=0), axis=1))),
         "max_cross_track_error_m": float(np.max(cross_track)),
+        "jet_saturation_fraction": float(np.mean(saturated)) if saturated.size else 0.0,
+        "tracking_lost_s": lost_longest,
         "sim_time_s": float(sim_time),
         "wall_time_s": float(wall),
         "real_time_factor": float(sim_time / wall) if wall > 0 else math.inf,
@@ -244,9 +272,20 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
     return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec)
 
 
+def tracking_gaps(valid: np.ndarray, period: float) -> tuple[float, float]:
+    """(longest run of log samples without a valid measurement, the run at the end of the
+    log), each as a duration: samples x the log period [s]."""
+    longest = run = 0
+    for ok in valid:
+        run = 0 if ok else run + 1
+        longest = max(longest, run)
+    return longest * period, run * period
+
+
 def summary_line(summary: dict[str, Any]) -> str:
     """One line for a person: outcome, times, lengths, errors."""
-    outcome = "reached goal" if summary["reached_goal"] else "DID NOT reach goal"
+    outcome = "reached goal" if summary["reached_goal"] else \
+        f"DID NOT reach goal ({summary.get('not_reached_reason')})"
     if summary["collided"]:
         outcome += ", COLLIDED"
     ttg = summary["time_to_goal_s"]
@@ -256,7 +295,8 @@ def summary_line(summary: dict[str, Any]) -> str:
             f"{summary['travelled_length_m']:.3f} m; max cross-track "
             f"{1000 * summary['max_cross_track_error_m']:.1f} mm; hull clearance "
             f"{1000 * summary['hull_clearance_m']:.1f} mm; final error "
-            f"{1000 * summary['final_position_error_m']:.1f} mm; RTF "
+            f"{1000 * summary['final_position_error_m']:.1f} mm; jets saturated "
+            f"{100 * summary['jet_saturation_fraction']:.0f} %; RTF "
             f"{summary['real_time_factor']:.0f} "
             f"({summary['planner']}/{summary['plant']}/{summary['sensor']}, "
             f"seed {summary['seed']})")

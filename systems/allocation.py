@@ -14,18 +14,25 @@ A jet i with thrust T_i >= 0 gives the body wrench T_i b_i,
 b_i = (cos alpha_i, sin alpha_i, p_i x d_i) (Fossen 2021, Sec. 11.2.1, eq. 11.3),
 so tau = B T with B = [b_1 .. b_4] (3 x 4).
 
-Allocation. With this geometry the columns of B sum to zero: (1, 1, 1, 1) spans
-the null space, so any wrench is reachable with non-negative thrusts (the jets
-"positively span" the plane). The allocator takes the least-norm solution
-T0 = B^+ tau and adds the smallest multiple of (1, 1, 1, 1) that makes every
-thrust non-negative: of all non-negative exact solutions this has the least
-norm. When the largest thrust then exceeds T_max, the whole vector is scaled
-down. Saturation keeps the turn: when the full wrench does not fit, the yaw
-moment is allocated first (scaled down if even it does not fit) and the
-translation (X, Y) is added with the largest factor in [0, 1] that keeps every
-jet within [0, T_max].
-For a general geometry (columns not summing to zero) the same rule is applied
-with a projected-gradient non-negative least squares fallback.
+Allocation (optimal, in closed form). B has rank 3, so its null space is one
+direction n (for the default geometry the columns sum to zero: n is
+(1, 1, 1, 1) / 2, the jets "positively span" the plane), and every T with
+B T = w is T = B^+ w + mu n. The allocator solves two tiny linear programs:
+
+1. the yaw moment first: the largest s in [0, 1] such that some T in
+   [0, T_max]^4 gives (0, 0, s N);
+2. then the force: the largest lambda in [0, 1] such that some T in
+   [0, T_max]^4 gives (lambda X, lambda Y, s N), i.e. the largest feasible
+   fraction of the requested force along its own direction.
+
+With T = a + lambda b + mu n (a = B^+ (0, 0, s N), b = B^+ (X, Y, 0)) each
+bound 0 <= T_i <= T_max is a strip in the (lambda, mu) plane; eliminating mu
+(every lower bound on mu must stay below every upper bound) leaves at most 16
+linear conditions on lambda, and the optimum is the smallest of their ratios:
+the LP's optimal vertex, found without an iterative solver. At the optimum mu is
+the one nearest 0 (the least-norm solution when the wrench fits: then one jet
+idles). ``tests/systems/test_allocation.py`` checks it against
+``scipy.optimize.linprog`` on thousands of random wrenches.
 """
 
 
@@ -43,8 +50,12 @@ class JetParameters:
         default_factory=lambda: [45.0, 135.0, 225.0, 315.0]
     )  # body angle theta_i of each jet around the hull [deg]
     radius: float = 0.12  # distance r_j of the jets from the centre [m]; estimate
-    toe_angle_deg: float = 15.0  # outward splay of the jet directions [deg]; estimate
-    max_thrust: float = 0.5  # T_max of one jet [N]; estimate, gives ~0.23 m/s top speed
+    # Outward splay of the jet directions [deg]; our choice. 30, not 15: at 15 deg the
+    # sway force was at most 2 T_max sin 15 = 0.26 N, so steering the velocity vector
+    # saturated the jets; 30 deg doubles it (0.5 N), lengthens the yaw lever
+    # r_j sin(135 - toe) from 0.104 to 0.116 m and costs 10 % of surge (cos 30 / cos 15).
+    toe_angle_deg: float = 30.0
+    max_thrust: float = 0.5  # T_max of one jet [N]; estimate, gives ~0.21 m/s top speed
     time_constant: float = 0.1  # first-order spin-up lag of a jet [s]; estimate
 
     def __post_init__(self) -> None:
@@ -77,49 +88,67 @@ def allocation_matrix(p: JetParameters) -> np.ndarray:
 
 
 class JetAllocator:
-    """Allocation for a fixed matrix B, with its pseudo-inverse computed once.
+    """Optimal allocation for a fixed 3 x 4 matrix B (see the module docstring).
 
-    The per-call arithmetic is on Python floats: with 3 x 4 matrices that is
-    several times faster than numpy's per-call overhead, and the controller
-    calls it at 50 Hz.
+    The pseudo-inverse and the null direction are computed once; the per-call
+    arithmetic is on Python floats, several times faster than numpy's per-call
+    overhead on 3 x 4 matrices (the controller calls it at 50 Hz).
+
+    Raises:
+        ValueError: when B is not 3 x 4 of rank 3 (the jets cannot make every wrench).
     """
 
     def __init__(self, B: np.ndarray):
         self.B = np.asarray(B, dtype=float)
+        if self.B.shape != (3, 4):
+            raise ValueError(f"jets: the allocation matrix must be 3 x 4, got {self.B.shape}")
+        _, singular, vt = np.linalg.svd(self.B)
+        if singular[-1] <= 1e-9 * singular[0]:
+            raise ValueError("jets: this geometry cannot produce every planar wrench "
+                             "(allocation matrix of rank < 3)")
         self._pinv = [tuple(map(float, row)) for row in np.linalg.pinv(self.B)]
-        self._spanning = bool(np.allclose(self.B @ np.ones(self.B.shape[1]), 0.0, atol=1e-12))
+        null = vt[-1] if vt[-1].sum() >= 0 else -vt[-1]
+        self.null = tuple(map(float, null))  # unit null direction n of B
 
-    def least_norm_nonnegative(self, wrench) -> list[float]:
-        """The least-norm non-negative T with B T = wrench (exact when the jets positively span)."""
-        w0, w1, w2 = float(wrench[0]), float(wrench[1]), float(wrench[2])
-        t0 = [a * w0 + b * w1 + c * w2 for a, b, c in self._pinv]
-        if self._spanning:
-            low = min(t0)
-            return [t - low for t in t0] if low < 0 else t0
-        return list(_nonnegative_least_squares(self.B, np.array([w0, w1, w2]), np.array(t0)))
+    def _particular(self, w0: float, w1: float, w2: float) -> list[float]:
+        return [a * w0 + b * w1 + c * w2 for a, b, c in self._pinv]
+
+    def _largest_fraction(self, a, b, t_max: float) -> tuple[float, float, float]:
+        """(lambda*, mu_low, mu_high): the largest lambda in [0, 1] for which some mu keeps
+        every a_i + lambda b_i + mu n_i in [0, t_max] (lambda = 0 must be feasible), and
+        the interval of such mu at lambda*."""
+        lows, highs = [], []  # mu >= p + q lambda, mu <= p + q lambda
+        best = 1.0
+        for ai, bi, ni in zip(a, b, self.null):
+            if abs(ni) > 1e-12:
+                low, high = (-ai / ni, -bi / ni), ((t_max - ai) / ni, -bi / ni)
+                if ni < 0:
+                    low, high = high, low
+                lows.append(low)
+                highs.append(high)
+            elif bi > 1e-15:
+                best = min(best, (t_max - ai) / bi)
+            elif bi < -1e-15:
+                best = min(best, -ai / bi)
+        for p, q in lows:
+            for P, Q in highs:
+                if q - Q > 1e-15:
+                    best = min(best, (P - p) / (q - Q))
+        best = max(best, 0.0)
+        mu_low = max((p + q * best for p, q in lows), default=-math.inf)
+        mu_high = min((p + q * best for p, q in highs), default=math.inf)
+        return best, mu_low, mu_high
 
     def allocate(self, wrench, max_thrust: float) -> np.ndarray:
-        """Non-negative jet thrusts T (4) with B T = wrench when feasible, within [0, max_thrust].
-
-        See the module docstring for the rule.
-        """
-        thrusts = self.least_norm_nonnegative(wrench)
-        if max(thrusts) > max_thrust:
-            turn = self.least_norm_nonnegative((0.0, 0.0, wrench[2]))
-            peak = max(turn)
-            if peak > max_thrust:
-                thrusts = [t * (max_thrust / peak) for t in turn]
-            else:
-                surge = self.least_norm_nonnegative((wrench[0], wrench[1], 0.0))
-                ratios = [(max_thrust - a) / b for a, b in zip(turn, surge) if b > 1e-15]
-                scale = min(1.0, min(ratios)) if ratios else 0.0
-                thrusts = [a + scale * b for a, b in zip(turn, surge)]
-        return np.array([min(max(t, 0.0), max_thrust) for t in thrusts])
-
-
-def _nonnegative_least_squares(B: np.ndarray, w: np.ndarray, start: np.ndarray) -> np.ndarray:
-    x = np.maximum(start, 0.0)
-    step = 1.0 / max(np.linalg.norm(B, 2) ** 2, 1e-12)
-    for _ in range(500):
-        x = np.maximum(x - step * (B.T @ (B @ x - w)), 0.0)
-    return x
+        """Jet thrusts T (4) in [0, max_thrust]: B T = wrench when it fits; else the yaw
+        moment first (scaled down only if it alone does not fit), then the largest
+        feasible fraction of the force along its direction."""
+        x, y, n = float(wrench[0]), float(wrench[1]), float(wrench[2])
+        turn = self._particular(0.0, 0.0, n)
+        s, _, _ = self._largest_fraction((0.0, 0.0, 0.0, 0.0), turn, max_thrust)
+        a = [s * t for t in turn]
+        b = self._particular(x, y, 0.0)
+        lam, mu_low, mu_high = self._largest_fraction(a, b, max_thrust)
+        mu = min(max(0.0, mu_low), mu_high) if mu_low <= mu_high else 0.5 * (mu_low + mu_high)
+        return np.array([min(max(ai + lam * bi + mu * ni, 0.0), max_thrust)
+                         for ai, bi, ni in zip(a, b, self.null)])

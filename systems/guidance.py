@@ -11,14 +11,21 @@
   slow-to-steer sphere starts its turn before the corner.
 - Estimator: an alpha-beta (g-h) filter on (x, y, psi) per controller tick; it
   predicts with the estimated velocity and, when a measurement is valid,
-  corrects with gains (alpha, beta). Body velocities follow by rotating the
-  world velocity estimate. With no valid measurement it dead-reckons.
-- Heading loop: N = K_p wrap(psi_d - psi_hat) - K_d r_hat.
-- Speed loop: the desired surge speed is the cruise speed, limited by braking
-  profiles sqrt(v_c^2 + 2 a_brake d) to the active waypoint's corner speed v_c
+  corrects with gains (alpha, beta). With no valid measurement it dead-reckons
+  (predicts only), for at most ``max_dead_reckoning`` seconds; then the
+  controller holds: it brakes to rest (in water against the velocity its model
+  predicts, on land by stopping the gait) and commands zero thrust, until valid
+  samples return and the estimate restarts from them.
+- Speed profile: the desired speed is the cruise speed, capped by the plant
+  mode's speed limit (the gait limit on land), limited by braking profiles
+  sqrt(v_c^2 + 2 a_brake d) to the active waypoint's corner speed v_c
   (cruise * cos(turn angle), at least ``min_corner_fraction`` of cruise) and to
-  zero at the goal, and by cos(heading error) so it turns before it drives. X = drag(u_d) + K_u (u_d - u_hat).
-  Sway is damped: Y = -K_v v_hat.
+  zero at the goal, where the robot counts as arrived once still within
+  ``goal_tolerance``.
+- Velocity loop: the desired world velocity points along the LOS course; the
+  world force is the drag feed-forward of it plus K_V (v_d - v_hat). A sphere
+  has no keel: the hull turns to line the jets' strong axis (surge) up with that
+  force, with the heading loop N = K_p wrap(psi_d - psi_hat) - K_d r_hat.
 """
 
 
@@ -35,19 +42,31 @@ class ControllerParameters:
     period: float = 0.02  # update period [s] (50 Hz)
     lookahead: float = 0.12  # LOS lookahead distance Delta [m]
     acceptance_radius: float = 0.04  # waypoint circle of acceptance [m]
-    anticipation_time: float = 1.0  # the circle grows to speed * this, to turn early [s];
-    # about the sphere's translational time constant (m + a) / K_V = 1.15 s
+    # The acceptance circle grows to speed * this, to turn early [s]. 1.5 s: about the
+    # 1.7 s closed-loop time constant (m + a) / K_V of the velocity loop (swept with K_V,
+    # issue 8: 1.0 / 1.5 / 2.0 s gave 69 / 47 / 48 mm of cross-track on paper-textbook-water).
+    anticipation_time: float = 1.5
     cruise_speed: float = 0.10  # desired speed on the path [m/s]
     braking_deceleration: float = 0.02  # a_brake of the stopping profile [m/s^2]
     min_corner_fraction: float = 0.25  # least corner speed, as a fraction of cruise [-]
     heading_kp: float = 0.25  # K_p of the heading loop [N m/rad]
     heading_kd: float = 0.25  # K_d of the heading loop [N m s/rad]
-    velocity_kp: float = 15.0  # K_V of the world-frame velocity loop [N s/m]
+    # K_V of the world-frame velocity loop [N s/m]. 10, not 15: at 15 the loop asked for
+    # more than the jets give at a few cm/s of velocity error and the jets sat at T_max
+    # most of the time; 10 keeps the closed loop (m + a) / K_V = 1.7 s, below the
+    # sphere's open-loop time constant (2.3 s at top speed) (sweep in README, issue 8).
+    velocity_kp: float = 10.0
     force_deadband: float = 0.02  # below this force [N] the heading is held
-    goal_tolerance: float = 0.03  # distance at which the goal counts as reached [m]
+    # Distance at which the goal counts as reached, once still [m]. The braking
+    # profile passes stop_speed at stop_speed^2 / (2 a_brake) = 10 mm, so the robot
+    # arrives inside 5 mm slowly; a 30 mm circle let a crawler stop 27-29 mm short.
+    goal_tolerance: float = 0.005
     stop_speed: float = 0.02  # speed below which the robot counts as still [m/s]
     estimator_alpha: float = 0.5  # alpha-beta filter position gain [-]
     estimator_beta: float = 0.1  # alpha-beta filter velocity gain [-]
+    # Longest dead reckoning without a valid sample; then hold (zero thrust) [s].
+    # 1 s: at cruise the estimate drifts by at most ~0.1 m, less than the hull radius.
+    max_dead_reckoning: float = 1.0
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -170,12 +189,6 @@ def desired_speed(p: ControllerParameters, distance_to_goal: float,
     corner = math.sqrt(min(waypoint_speed, p.cruise_speed) ** 2
                        + 2.0 * p.braking_deceleration * max(distance_to_waypoint, 0.0))
     return min(p.cruise_speed, braking, corner)
-
-
-def path_remaining(waypoints: np.ndarray, index: int, position: np.ndarray) -> float:
-    """Distance [m] from the position to the active waypoint and then along the rest."""
-    rest = np.sum(np.linalg.norm(np.diff(waypoints[index:], axis=0), axis=1))
-    return float(np.hypot(*(waypoints[index] - position)) + rest)
 
 
 def translation_force(sphere_drag, velocity_kp: float, desired, estimate

@@ -2,7 +2,8 @@
 
 Pure numpy, no Drake: the WaterPlant system is a thin shell around these.
 
-    eta = (x, y, psi)  pose in the world (NED-like planar frame, z up) [m, m, rad]
+    eta = (x, y, psi)  pose in the world (x, y horizontal, z up; psi counter-clockwise
+                       from x) [m, m, rad]
     nu  = (u, v, r)    body-frame surge, sway velocity and yaw rate [m/s, m/s, rad/s]
     tau = (X, Y, N)    body-frame forces and yaw moment [N, N, N m]
 
@@ -10,10 +11,19 @@ Pure numpy, no Drake: the WaterPlant system is a thin shell around these.
     M nu_r_dot + C(nu_r) nu_r + D(nu_r) nu_r = tau        (Fossen 2021, eq. 6.1 / 10.138)
     M = M_RB + M_A
 
-with nu_r = nu - nu_c the velocity relative to an irrotational water current
-nu_c (Fossen 2021, Sec. 10.3). For a current constant in the world frame,
-nu_c_dot = (r v_c, -r u_c, 0); a time-varying current is applied quasi-statically
-(its own acceleration is not fed forward).
+with nu_r = nu - nu_c the velocity relative to an irrotational, uniform water
+current nu_c (Fossen 2021, Sec. 10.3), plus the force of the water's own
+acceleration. In the body frame nu_c_dot = (r v_c, -r u_c, 0) + R^T dU_c/dt for a
+world-frame current U_c(t). A uniform accelerating flow pushes the sphere with
+(rho V + a) dU_c/dt: the Froude-Krylov force rho V dU_c/dt (the pressure gradient
+that accelerates the water) plus the added-mass reaction a dU_c/dt (Newman 1977,
+Marine Hydrodynamics, Sec. 4.13; Morison's inertia coefficient C_M = 1 + C_a = 1.5
+for a sphere). So
+
+    M nu_dot = tau - C_RB(nu) nu - C_A(nu_r) nu_r - D(nu_r) nu_r
+               + M_A (r v_c, -r u_c, 0) + (rho V + a) R^T (dU_c/dt, 0)
+
+and a free, neutrally buoyant sphere (m = rho V) moves with the water.
 
 - M_RB = diag(m, m, I_z), centre of gravity at the centre (x_g = 0), I_z = 2/5 m R^2
   (solid sphere; estimate).
@@ -150,12 +160,17 @@ def derivatives(
     nu: np.ndarray,
     tau: np.ndarray,
     current_world: np.ndarray | None = None,
+    current_acceleration_world: np.ndarray | None = None,
 ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-    """(eta_dot, nu_dot) of the sphere under body wrench tau and a world-frame current (vx, vy).
+    """(eta_dot, nu_dot) of the sphere under body wrench tau and a world-frame current.
+
+    Args:
+        current_world: the current's velocity (vx, vy) [m/s]; None for still water.
+        current_acceleration_world: its time derivative [m/s^2]; None for a steady current.
 
     Written out in scalars (M is diagonal) because the simulator calls it often;
-    ``tests/systems/test_hydrodynamics.py`` checks it against the matrix form
-    M nu_dot = tau - C_RB(nu) nu - C_A(nu_r) nu_r - D(nu_r) nu_r + M_A nu_c_dot.
+    ``tests/systems/test_hydrodynamics.py`` checks it against the matrix form of
+    the module docstring.
     """
     psi = float(eta[2])
     u, v, r = float(nu[0]), float(nu[1]), float(nu[2])
@@ -165,13 +180,19 @@ def derivatives(
     else:
         cx, cy = float(current_world[0]), float(current_world[1])
         uc, vc = c * cx + s * cy, -s * cx + c * cy
+    if current_acceleration_world is None:
+        fx = fy = 0.0
+    else:
+        ax, ay = float(current_acceleration_world[0]), float(current_acceleration_world[1])
+        inertia = p.water_density * p.volume + p.added_mass  # rho V + a [kg]
+        fx, fy = inertia * (c * ax + s * ay), inertia * (-s * ax + c * ay)
     ur, vr = u - uc, v - vc
     m, a = p.mass, p.added_mass
     k = p.linear_damping + p.quadratic_damping * math.hypot(ur, vr)
     # C_RB(nu) nu = (-m v r, m u r, 0); C_A(nu_r) nu_r = (-a v_r r, a u_r r, 0);
-    # M_A nu_c_dot = a (r v_c, -r u_c, 0).
-    x_dot = (float(tau[0]) + m * v * r + a * vr * r - k * ur + a * r * vc) / (m + a)
-    y_dot = (float(tau[1]) - m * u * r - a * ur * r - k * vr - a * r * uc) / (m + a)
+    # M_A (r v_c, -r u_c, 0); (fx, fy) = (rho V + a) R^T dU_c/dt.
+    x_dot = (float(tau[0]) + m * v * r + a * vr * r - k * ur + a * r * vc + fx) / (m + a)
+    y_dot = (float(tau[1]) - m * u * r - a * ur * r - k * vr - a * r * uc + fy) / (m + a)
     r_dot = (float(tau[2]) - (p.yaw_linear_damping + p.yaw_quadratic_damping * abs(r)) * r) / (
         p.yaw_inertia
     )
@@ -184,6 +205,7 @@ def derivatives_matrix_form(
     nu: np.ndarray,
     tau: np.ndarray,
     current_world: np.ndarray | None = None,
+    current_acceleration_world: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The same as :func:`derivatives`, in Fossen's matrix form (slower; the reference)."""
     R = rotation(float(eta[2]))
@@ -192,15 +214,21 @@ def derivatives_matrix_form(
         nu_c = np.zeros(3)
     else:
         nu_c = R.T @ np.array([current_world[0], current_world[1], 0.0])
+    if current_acceleration_world is None:
+        water_acceleration = np.zeros(3)
+    else:
+        water_acceleration = R.T @ np.array([*current_acceleration_world[:2], 0.0])
     nu_r = nu - nu_c
     r = nu[2]
-    nu_c_dot = np.array([r * nu_c[1], -r * nu_c[0], 0.0])
-    a = p.added_mass
+    turning = np.array([r * nu_c[1], -r * nu_c[0], 0.0])  # body rate of a steady current
+    M_A = np.diag([p.added_mass, p.added_mass, 0.0])
+    froude_krylov = p.water_density * p.volume * np.diag([1.0, 1.0, 0.0])
     rhs = (
         np.asarray(tau, dtype=float)
         - coriolis_rigid_body(p, nu) @ nu
         - coriolis_added_mass(p, nu_r) @ nu_r
         - damping_force(p, nu_r)
-        + np.diag([a, a, 0.0]) @ nu_c_dot
+        + M_A @ (turning + water_acceleration)
+        + froude_krylov @ water_acceleration
     )
     return R @ nu, np.linalg.solve(mass_matrix(p), rhs)

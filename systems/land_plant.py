@@ -51,11 +51,17 @@ class LandPlant(PlanarPlant):
     :func:`gait_command` of the commanded jet wrench. It has the water plant's
     ports, so a scenario swaps one for the other without touching the controller.
 
+    The land plant ignores the water current: its ``current`` and
+    ``current_acceleration`` inputs are accepted (so the ports match) and unused.
+    A scenario that sets a current on land gets one warning
+    (:func:`diagrams.simulation.MakeSimulationDiagram`).
+
     .. pydrake_system::
         name: LandPlant
         input_ports:
         - jet_thrusts
         - current (optional, ignored)
+        - current_acceleration (optional, ignored)
         output_ports:
         - state
         - pose

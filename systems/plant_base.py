@@ -12,6 +12,7 @@ class PlanarPlant(LeafSystem):
         input_ports:
         - jet_thrusts
         - current (optional)
+        - current_acceleration (optional)
         output_ports:
         - state
         - pose
@@ -29,6 +30,7 @@ class PlanarPlant(LeafSystem):
         self._num_states = num_states
         self._jet_port = self.DeclareVectorInputPort("jet_thrusts", 4)
         self._current_port = self.DeclareVectorInputPort("current", 2)
+        self._current_acceleration_port = self.DeclareVectorInputPort("current_acceleration", 2)
         self.DeclareContinuousState(BasicVector(self._rest(initial_pose)), 0, 0, num_states)
         ticket = {self.xc_ticket()}
         self._state_port = self.DeclareVectorOutputPort("state", 6, self._calc_state,
@@ -46,6 +48,9 @@ class PlanarPlant(LeafSystem):
 
     def get_current_input_port(self):
         return self._current_port
+
+    def get_current_acceleration_input_port(self):
+        return self._current_acceleration_port
 
     def get_state_output_port(self):
         return self._state_port

@@ -45,13 +45,26 @@ def current_velocity(p: CurrentParameters, time: float) -> np.ndarray:
     return np.array([speed * math.cos(a), speed * math.sin(a)])
 
 
+def current_acceleration(p: CurrentParameters, time: float) -> np.ndarray:
+    """World-frame time derivative of :func:`current_velocity` [m/s^2] at a time [s]."""
+    if p.kind != "sinusoidal":
+        return np.zeros(2)
+    omega = 2 * math.pi / p.period
+    rate = p.speed * p.amplitude * omega * math.cos(omega * time)
+    a = math.radians(p.direction_deg)
+    return np.array([rate * math.cos(a), rate * math.sin(a)])
+
+
 class WaterCurrent(LeafSystem):
-    """Outputs the current velocity of :func:`current_velocity` at the context time.
+    """Outputs the current velocity of :func:`current_velocity` at the context time, and its
+    acceleration (:func:`current_acceleration`), which the water plant needs for the force
+    of the accelerating water.
 
     .. pydrake_system::
         name: WaterCurrent
         output_ports:
         - velocity
+        - acceleration
     """
 
     def __init__(self, parameters: CurrentParameters):
@@ -59,9 +72,18 @@ class WaterCurrent(LeafSystem):
         self._p = parameters
         self._velocity_port = self.DeclareVectorOutputPort(
             "velocity", 2, self._calc, prerequisites_of_calc={self.time_ticket()})
+        self._acceleration_port = self.DeclareVectorOutputPort(
+            "acceleration", 2, self._calc_acceleration,
+            prerequisites_of_calc={self.time_ticket()})
 
     def get_velocity_output_port(self):
         return self._velocity_port
 
+    def get_acceleration_output_port(self):
+        return self._acceleration_port
+
     def _calc(self, context, output) -> None:
         output.SetFromVector(current_velocity(self._p, context.get_time()))
+
+    def _calc_acceleration(self, context, output) -> None:
+        output.SetFromVector(current_acceleration(self._p, context.get_time()))

@@ -22,12 +22,15 @@ class WaterPlant(PlanarPlant):
         input_ports:
         - jet_thrusts
         - current (optional)
+        - current_acceleration (optional)
         output_ports:
         - state
         - pose
 
     ``jet_thrusts`` (4) are the commanded thrusts [N]; ``current`` (2) is the
-    world-frame water velocity [m/s], zero when unconnected. ``state`` (6) is
+    world-frame water velocity [m/s], zero when unconnected;
+    ``current_acceleration`` (2) its time derivative [m/s^2], zero when unconnected
+    (connect it for a time-varying current: the accelerating water pushes the hull). ``state`` (6) is
     (eta, nu), ``pose`` (3) is eta.
 
     Args:
@@ -48,8 +51,11 @@ class WaterPlant(PlanarPlant):
         x = context.get_continuous_state_vector().CopyToVector()
         command = np.minimum(np.maximum(self._jet_port.Eval(context), 0.0), self._jets.max_thrust)
         current = self._current_port.Eval(context) if self._current_port.HasValue(context) else None
+        port = self._current_acceleration_port
+        acceleration = port.Eval(context) if port.HasValue(context) else None
         thrust = x[6:10]
-        eta_dot, nu_dot = derivatives(self._sphere, x[:3], x[3:6], self._B @ thrust, current)
+        eta_dot, nu_dot = derivatives(self._sphere, x[:3], x[3:6], self._B @ thrust, current,
+                                      acceleration)
         out = np.empty(10)
         out[:3] = eta_dot
         out[3:6] = nu_dot

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
-from pydrake.common.value import Value
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue, Value
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from systems.allocation import JetAllocator, JetParameters, allocation_matrix
 from systems.guidance import (
@@ -23,8 +24,9 @@ from systems.guidance import (
 )
 from systems.hydrodynamics import SphereParameters, surge_drag
 
-#: Estimator state: x, y, psi, x_dot, y_dot, psi_dot, initialised flag.
-_ESTIMATE_SIZE = 7
+#: Estimator state: x, y, psi, x_dot, y_dot, psi_dot, initialised flag, time since the
+#: last valid sample [s].
+_ESTIMATE_SIZE = 8
 
 
 class WaypointController(LeafSystem):
@@ -35,11 +37,18 @@ class WaypointController(LeafSystem):
     invalid; (2) advances the active waypoint; (3) computes the LOS course, the
     desired speed, the world force that steers the velocity vector and the
     heading that lines the hull up with it, giving the wrench (X, Y, N)
-    (:mod:`systems.guidance`); (4) allocates it to four
+    (:mod:`systems.guidance`); (4) allocates it optimally to four
     jet thrusts in [0, T_max] (:mod:`systems.allocation`). Near the goal it
     points at the goal; once within ``goal_tolerance`` and slower than
     ``stop_speed`` the goal is reached (latched) and the jets stop. Before the
     first valid measurement, or with fewer than two waypoints, the jets idle.
+    After ``max_dead_reckoning`` seconds without a valid sample it holds: it
+    brakes to rest (in water against the velocity its model predicts, on land by
+    stopping the gait) and then commands zero thrust; the first valid sample
+    restarts the estimate from the measurement and the run resumes.
+
+    The waypoints, converted once per plan to float pairs, live in a cache entry
+    of the Context (invalidated when the ``waypoints`` input changes).
 
     .. pydrake_system::
         name: WaypointController
@@ -58,20 +67,32 @@ class WaypointController(LeafSystem):
         parameters: gains and limits.
         sphere: the plant model used for the drag feed-forward.
         jets: the jet geometry used for allocation.
+        speed_limit: the plant mode's speed limit [m/s] (the gait limit on land); the
+            cruise speed of the speed profile is capped by it.
+        coasting_plant: True when the robot coasts on at zero thrust (water): a hold then
+            brakes along the model's predicted velocity (:meth:`_brake`). False (land):
+            zero thrust stops the gait, so a hold just stops the jets.
     """
 
     def __init__(self, parameters: ControllerParameters, sphere: SphereParameters,
-                 jets: JetParameters):
+                 jets: JetParameters, speed_limit: float = math.inf,
+                 coasting_plant: bool = True):
         super().__init__()
-        self._p = parameters
+        self._coasting_plant = bool(coasting_plant)
+        if not speed_limit > 0:
+            raise ValueError(f"speed_limit: must be > 0, got {speed_limit}")
+        self._p = dataclasses.replace(
+            parameters, cruise_speed=min(parameters.cruise_speed, speed_limit))
         self._sphere = sphere
         self._jets = jets
         self._allocator = JetAllocator(allocation_matrix(jets))
         self._drag = lambda speed: surge_drag(sphere, speed)
-        self._cached_waypoints = None
-        self._cached_path: list[tuple[float, float]] = []
         self._waypoints_port = self.DeclareAbstractInputPort(
             "waypoints", Value(np.zeros((0, 2))))
+        self._path_cache = self.DeclareCacheEntry(
+            "waypoints as (x, y) float pairs",
+            ValueProducer(allocate=lambda: AbstractValue.Make([]), calc=self._calc_path),
+            {self._waypoints_port.ticket()})
         self._pose_port = self.DeclareVectorInputPort("measured_pose", 3)
         self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._estimate_index = self.DeclareDiscreteState(_ESTIMATE_SIZE)
@@ -96,23 +117,50 @@ class WaypointController(LeafSystem):
     def get_status_output_port(self):
         return self._status_port
 
-    def _path(self, waypoints) -> list[tuple[float, float]]:
-        """The waypoints as a list of float pairs, converted once per plan."""
-        if waypoints is not self._cached_waypoints:
-            self._cached_waypoints = waypoints
-            self._cached_path = [(float(x), float(y)) for x, y in np.asarray(waypoints)]
-        return self._cached_path
+    def _calc_path(self, context, value) -> None:
+        """The waypoints as a list of float pairs (the cache entry's calc)."""
+        waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float)
+        value.set_value([(float(x), float(y)) for x, y in waypoints.reshape(-1, 2)])
+
+    def _brake(self, estimate: np.ndarray) -> np.ndarray:
+        """Jet thrusts that brake a coasting robot without measurements; updates the estimate.
+
+        The force opposes the predicted world velocity (the velocity loop with a zero
+        set point, no yaw moment: the hull already lines up with its track), and the
+        prediction follows the sphere's world-frame translational model
+        (m + a) v_dot = F - drag(|v|) v / |v| (an isotropic sphere has no Coriolis term
+        there). Below ``stop_speed`` the prediction is rest and the jets stop.
+        """
+        p = self._p
+        psi, vx, vy = float(estimate[2]), float(estimate[3]), float(estimate[4])
+        estimate[5] = 0.0
+        speed = math.hypot(vx, vy)
+        if speed <= p.stop_speed:
+            estimate[3:5] = 0.0
+            return np.zeros(4)
+        fx, fy = -p.velocity_kp * vx, -p.velocity_kp * vy
+        c, s_ = math.cos(psi), math.sin(psi)
+        thrusts = self._allocator.allocate((c * fx + s_ * fy, -s_ * fx + c * fy, 0.0),
+                                           self._jets.max_thrust)
+        bx, by, _ = self._allocator.B @ thrusts
+        drag = self._drag(speed) / speed
+        inertia = self._sphere.mass + self._sphere.added_mass
+        estimate[3] = vx + p.period * (c * bx - s_ * by - drag * vx) / inertia
+        estimate[4] = vy + p.period * (s_ * bx + c * by - drag * vy) / inertia
+        return thrusts
 
     def _update(self, context, discrete_state) -> None:
         p = self._p
-        path = self._path(self._waypoints_port.Eval(context))
+        path = self._path_cache.Eval(context)
         measured = np.asarray(self._pose_port.Eval(context), dtype=float)
         valid = bool(self._valid_port.Eval(context)[0] > 0.5)
         estimate = context.get_discrete_state(self._estimate_index).get_value().copy()
         index, reached = context.get_discrete_state(self._status_index).get_value()
         index = int(index)
 
-        if estimate[6] < 0.5:  # not initialised
+        holding = estimate[7] > p.max_dead_reckoning  # before this sample
+        estimate[7] = 0.0 if valid else estimate[7] + p.period
+        if estimate[6] < 0.5 or (holding and valid):  # (re)start from the measurement
             if valid:
                 estimate[:3] = measured
                 estimate[3:6] = 0.0
@@ -123,7 +171,12 @@ class WaypointController(LeafSystem):
             estimate[:3], estimate[3:6] = pose, rate
 
         thrusts = np.zeros(4)
-        if estimate[6] > 0.5 and len(path) >= 2 and reached < 0.5:
+        if estimate[7] > p.max_dead_reckoning:  # tracking lost too long: hold
+            if self._coasting_plant and estimate[6] > 0.5:
+                thrusts = self._brake(estimate)
+            else:
+                estimate[3:6] = 0.0
+        elif estimate[6] > 0.5 and len(path) >= 2 and reached < 0.5:
             x, y, psi, vx, vy, r = map(float, estimate[:6])
             position = (x, y)
             radius = max(p.acceptance_radius, math.hypot(vx, vy) * p.anticipation_time)

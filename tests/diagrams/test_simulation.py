@@ -22,6 +22,8 @@ TOLERANCE = {
     "final_position_error_m": 0.005,  # [m]
     "min_clearance_m": 0.005,  # [m]
     "hull_clearance_m": 0.005,  # [m]
+    "jet_saturation_fraction": 0.03,  # [-]
+    "tracking_lost_s": 0.1,  # [s]
     "planned_length_m": 0.002,  # [m]
     "travelled_length_m": 0.01,  # [m]
     "max_cross_track_error_m": 0.005,  # [m]
@@ -58,7 +60,21 @@ def test_every_scenario_reaches_the_goal_without_a_hull_collision(full_runs, nam
     s = full_runs[name].summary
     assert s["reached_goal"] and not s["collided"]
     assert s["hull_clearance_m"] >= 0  # the 0.14 m hull, not a point
-    assert s["final_position_error_m"] <= 0.03  # the goal tolerance
+    assert s["final_position_error_m"] <= 0.01  # the goal tolerance is 5 mm
+
+
+@pytest.mark.parametrize("name", [p.stem for p in PAPER if "land" in p.stem])
+def test_land_runs_stop_at_the_goal(full_runs, name):
+    # Issue 8: the crawler stopped 27-29 mm short (cruise above the 0.08 m/s gait limit,
+    # braking at the 30 mm circle's edge).
+    assert full_runs[name].summary["final_position_error_m"] <= 0.010
+
+
+def test_paper_water_jets_mostly_unsaturated(full_runs):
+    # Issue 8: with a 15 deg toe and K_V = 15 a jet sat at T_max in 63 % of the ticks.
+    s = full_runs["paper-textbook-water"].summary
+    assert s["jet_saturation_fraction"] <= 0.25
+    assert s["max_cross_track_error_m"] <= 0.0771  # no worse than before (77.1 mm)
 
 
 @pytest.mark.parametrize("name", [p.stem for p in PAPER])

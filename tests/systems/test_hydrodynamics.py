@@ -42,7 +42,7 @@ def test_at_rest_acceleration_is_force_over_total_mass():
 
 
 def make_plant():
-    jets = JetParameters()
+    jets = JetParameters(toe_angle_deg=15.0)  # the hand computations use 15 deg
     plant = WaterPlant(P, jets)
     return plant, jets, plant.CreateDefaultContext()
 
@@ -129,3 +129,52 @@ def test_bad_parameters_name_the_field():
     with pytest.raises(ValueError, match="plant.drag_coefficient"):
         SphereParameters(drag_coefficient=-1.0)
     assert allocation_matrix(JetParameters()).shape == (3, 4)
+
+
+# --- The accelerating current (issue 8): (rho V + a) dU_c/dt. ---
+
+def test_accelerating_water_force_by_hand():
+    # At rest in still-moving water (nu = nu_c = 0 at this instant), with the water
+    # accelerating at 0.01 m/s^2 along +x and the hull turned by 90 deg: the force is
+    # (rho V + a) * 0.01 along world +x, body -y.
+    accel = np.array([0.01, 0.0])
+    _, nu_dot = derivatives(P, np.array([0.0, 0.0, math.pi / 2]), np.zeros(3), np.zeros(3),
+                            np.zeros(2), accel)
+    force = (1000 * 4 / 3 * math.pi * 0.14**3 + P.added_mass) * 0.01
+    assert nu_dot == pytest.approx([0.0, -force / (P.mass + P.added_mass), 0.0], abs=1e-15)
+    b = derivatives_matrix_form(P, np.array([0.0, 0.0, math.pi / 2]), np.zeros(3), np.zeros(3),
+                                np.zeros(2), accel)
+    assert np.allclose(b[1], nu_dot, atol=1e-15)
+
+
+def test_free_neutral_sphere_moves_with_an_oscillating_current():
+    # Jets off, (almost) no drag, m = rho V: M nu_dot = (rho V + a) dU_c/dt = M dU_c/dt, so
+    # a sphere that starts with the water keeps the water's velocity: relative velocity 0.
+    from pydrake.systems.framework import DiagramBuilder
+
+    from systems.water_current import CurrentParameters, WaterCurrent, current_velocity
+
+    sphere = SphereParameters(mass=1000 * 4 / 3 * math.pi * 0.14**3, drag_coefficient=0.0,
+                              linear_damping=1e-12)
+    flow = CurrentParameters(kind="sinusoidal", speed=0.05, direction_deg=30.0, amplitude=0.8,
+                             period=8.0)
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(WaterPlant(sphere, JetParameters()))
+    current = builder.AddSystem(WaterCurrent(flow))
+    builder.Connect(current.get_velocity_output_port(), plant.get_current_input_port())
+    builder.Connect(current.get_acceleration_output_port(),
+                    plant.get_current_acceleration_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.get_jet_thrusts_input_port().FixValue(plant_context, np.zeros(4))
+    x = np.zeros(10)
+    x[3:5] = current_velocity(flow, 0.0)  # heading 0: body = world
+    plant_context.SetContinuousState(x)
+    worst = 0.0
+    for t in np.arange(0.5, 16.0 + 1e-9, 0.5):
+        simulator.AdvanceTo(t)
+        nu = plant_context.get_continuous_state_vector().CopyToVector()[3:5]
+        worst = max(worst, float(np.linalg.norm(nu - current_velocity(flow, t))))
+    assert worst < 1e-6  # the swing is 0.08 m/s peak to peak
