@@ -54,7 +54,10 @@ def new_map_axes(spec: MapSpec, size: float = 4.2):
 
 
 def draw_map(ax, spec: MapSpec, cspace: ConfigurationSpace | None = None) -> None:
-    """Obstacles (grey), inflated obstacles (outline), start S and goal T."""
+    """Water (blue shading), obstacles (grey), inflated obstacles (outline), start S and goal T."""
+    for vertices in getattr(spec, "water", ()):
+        x, y = Polygon(vertices).exterior.xy
+        ax.fill(x, y, facecolor="#cfe3f5", edgecolor="#4a90c8", linewidth=0.8, zorder=0)
     if cspace is not None and spec.robot_radius > 0:
         for poly in cspace.obstacles:
             x, y = poly.exterior.xy

@@ -50,12 +50,15 @@ Interpretations of the paper, applied consistently:
 
 import dataclasses
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from planning.errors import ParameterError
 from planning.maklink import MaklinkGraph
+
+if TYPE_CHECKING:
+    from planning.cost import TravelCost
 
 _MIN_DISTANCE = 1e-9  # [m], floor of the eq. 8 distance
 
@@ -238,6 +241,20 @@ def roulette(weights: np.ndarray, draw: float) -> int:
     return min(int(draw * len(c)), len(c) - 1)
 
 
+def _step_costs(a: np.ndarray, b: np.ndarray, cost) -> np.ndarray:
+    """Cost [m] of each step from a point of ``a`` (k x 2) to one of ``b`` (l x 2): k x l.
+
+    The length without a weighted cost model, else the travel time (exact under the
+    model) as a land-equivalent length.
+    """
+    if cost is None:
+        return np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
+    k, n = len(a), len(b)
+    starts = np.repeat(a, n, axis=0)
+    ends = np.tile(b, (k, 1))
+    return cost.equivalent_length(cost.segment_times(starts, ends)).reshape(k, n)
+
+
 def optimise_route(
     graph: MaklinkGraph,
     route: list[int],
@@ -245,6 +262,7 @@ def optimise_route(
     *,
     improved: bool,
     seed: int | np.random.Generator = 0,
+    cost: "TravelCost | None" = None,
 ) -> AcoResult:
     """Optimise one point on each free link of ``route`` (Steps 1-13 of the paper).
 
@@ -254,6 +272,12 @@ def optimise_route(
         parameters: ant colony parameters (defaults: the paper's).
         improved: the improved optimiser (eqs. 12-16) if True, else the traditional one.
         seed: seed of a ``numpy.random.Generator`` (or the generator itself).
+        cost: the path cost model (:mod:`planning.cost`). None or a uniform (all-land)
+            model: the walk's cost is its length [m], as in the paper. Otherwise the
+            walk's cost L, in eqs. 8, 11 and 16, is its travel time as a
+            land-equivalent length (time x land speed, [m], so Q keeps its unit):
+            eta = 1 / that cost of the step, and ``length``, ``history`` and the
+            other lengths of the result are such equivalent lengths.
 
     Returns:
         The best walk found and its convergence history.
@@ -269,28 +293,35 @@ def optimise_route(
     points = [link.point(g) for link, g in zip(links, gammas)]
     midpoints = [n // 2 for n in counts]
 
+    weighted = cost is not None and not cost.uniform
+    # Cost [m] of every step between the points of consecutive links (S first, T last).
+    previous = [start[None, :]] + points
+    following = points + [goal[None, :]]
+    legs = [_step_costs(a, b, cost if weighted else None) for a, b in zip(previous, following)]
+    # Crossing time on the route, a constant of every walk (each shoreline portal is crossed).
+    shore = getattr(graph, "link_is_shore", None)
+    fixed = 0.0
+    if weighted and shore is not None:
+        fixed = cost.equivalent_length(cost.crossing_time * sum(shore[k] for k in route))
+
     def walk_length(choice: np.ndarray) -> np.ndarray:
-        """Lengths of walks given an (ants x d) array of point indices."""
-        xy = np.stack([points[i][choice[:, i]] for i in range(d)], axis=1)
-        full = np.concatenate(
-            [np.broadcast_to(start, (len(choice), 1, 2)), xy,
-             np.broadcast_to(goal, (len(choice), 1, 2))], axis=1)
-        return np.sum(np.linalg.norm(np.diff(full, axis=1), axis=2), axis=1)
+        """Costs [m] of walks given an (ants x d) array of point indices."""
+        zero = np.zeros(len(choice), dtype=int)
+        steps = [legs[0][zero, choice[:, 0]]]
+        steps += [legs[i][choice[:, i - 1], choice[:, i]] for i in range(1, d)]
+        steps.append(legs[d][choice[:, d - 1], zero])
+        total = np.sum(np.stack(steps, axis=1), axis=1)
+        return total + fixed if fixed else total
 
     best_choice = np.array(midpoints, dtype=int)
-    initial_length = float(walk_length(best_choice[None, :])[0]) if d else float(
-        np.linalg.norm(goal - start))
     if d == 0:
+        initial_length = float(legs[0][0, 0]) + fixed
         path = np.vstack([start, goal])
         return AcoResult(path, initial_length, [], [], [], [], 0, 0, initial_length)
+    initial_length = float(walk_length(best_choice[None, :])[0])
 
     # eta^beta between every point of link i-1 (or S) and every point of link i (eq. 8).
-    previous = [start[None, :]] + points[:-1]
-    eta_beta = [
-        np.power(1.0 / np.maximum(np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2),
-                                  _MIN_DISTANCE), p.beta)
-        for a, b in zip(previous, points)
-    ]
+    eta_beta = [np.power(1.0 / np.maximum(legs[i], _MIN_DISTANCE), p.beta) for i in range(d)]
     tau = [np.full(n + 1, p.tau0) for n in counts]
     phi = [np.zeros(n + 1) for n in counts]
     neg = [np.full(n + 1, p.delta**p.gamma) for n in counts]  # (delta - phi)^gamma

@@ -10,8 +10,14 @@ The map file is a contract (YAML, all lengths in metres)::
     robot_radius: 0.0          # optional, default 0: obstacles grow by it, walls shrink by it
     free_links:                # optional: use these MAKLINK links instead of building them
       - [[x0, y0], [x1, y1]]   # entry k is link V(k+1); Gamma runs from the first point to the second
+    water:                     # optional: simple polygons of water; the rest of the field is land
+      - [[x, y], [x, y], [x, y]]
 
 Decisions recorded here:
+- ``water`` polygons must be simple, have 3 or more vertices and lie inside the
+  bounds; overlapping or touching water polygons are *merged* (their union is the
+  water, see :func:`water_region`). Obstacles may stand in water or on land. A map
+  without ``water`` is all land.
 - Overlapping (or touching) obstacles are *merged* into one obstacle, both as given
   and after inflation; they are not refused.
 - A closing vertex equal to the first one is accepted and dropped.
@@ -48,7 +54,7 @@ MITRE_LIMIT = 1.0
 #: Polygons with less area than this (m^2) are refused as degenerate.
 MIN_POLYGON_AREA = 1e-10
 
-_KNOWN_KEYS = {"bounds", "obstacles", "start", "goal", "robot_radius", "free_links"}
+_KNOWN_KEYS = {"bounds", "obstacles", "start", "goal", "robot_radius", "free_links", "water"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,6 +68,8 @@ class MapSpec:
         goal: goal position (x, y) [m].
         robot_radius: radius of the robot's disc [m]; obstacles grow by it.
         free_links: optional given MAKLINK links ((x0, y0), (x1, y1)) [m], or None.
+        water: simple polygons of water [m] (empty: all land); overlaps are merged
+            by :func:`water_region`.
     """
 
     bounds: tuple[float, float, float, float]
@@ -70,6 +78,7 @@ class MapSpec:
     goal: Point2
     robot_radius: float = 0.0
     free_links: tuple[tuple[Point2, Point2], ...] | None = None
+    water: tuple[tuple[Point2, ...], ...] = ()
 
     def with_changes(self, **changes: Any) -> "MapSpec":
         """Return a validated copy with some fields replaced."""
@@ -215,6 +224,16 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
             links.append((a, b))
         free_links = tuple(links)
 
+    raw_water = data.get("water")
+    if raw_water is None:
+        raw_water = []
+    if not isinstance(raw_water, (list, tuple)):
+        raise MapError(f"water: expected a list of polygons, got {raw_water!r}")
+    water = tuple(_polygon(p, f"water[{k}]") for k, p in enumerate(raw_water))
+    for k, vertices in enumerate(water):
+        if not workspace.covers(Polygon(vertices)):
+            raise MapError(f"water[{k}]: lies (partly) outside the bounds {list(bounds)}")
+
     return MapSpec(
         bounds=bounds,
         obstacles=obstacles,
@@ -222,6 +241,7 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
         goal=goal,
         robot_radius=radius,
         free_links=free_links,
+        water=water,
     )
 
 
@@ -252,7 +272,19 @@ def to_dict(spec: MapSpec) -> dict[str, Any]:
     }
     if spec.free_links is not None:
         data["free_links"] = [[list(a), list(b)] for a, b in spec.free_links]
+    if spec.water:
+        data["water"] = [[list(v) for v in poly] for poly in spec.water]
     return data
+
+
+def water_region(spec: MapSpec):
+    """The water of a map: the union of its ``water`` polygons (overlaps merged), or None.
+
+    A point of the shoreline (the region's boundary) counts as water.
+    """
+    if not spec.water:
+        return None
+    return shapely.normalize(unary_union([Polygon(p) for p in spec.water]))
 
 
 def dump_map(spec: MapSpec) -> str:

@@ -11,6 +11,14 @@ system's ``kind``):
   imported here, so this planner lives in ``systems/gcs_planner.py`` and
   registers itself with :func:`register_planner` when that module is imported
   (``scripts/plan.py``, the planner system and the benchmarks do so).
+
+Every planner takes the cost model of :mod:`planning.cost`. On a map without
+water it is uniform and every planner minimises the length exactly as before; on
+a map with water the MAKLINK graph is refined at the shoreline
+(:mod:`planning.terrain`) and ``dijkstra``, the colonies and ``gcs`` minimise the
+travel time over it, while ``visibility`` stays the shortest-distance path (the
+baseline), reported with its travel time. ``route`` then numbers the portals of
+the refined graph, not MAKLINK links.
 """
 
 from __future__ import annotations
@@ -21,10 +29,12 @@ from typing import Any, Callable
 
 import numpy as np
 
+from planning.cost import TravelCost
 from planning.errors import PlanningError
 from planning.graph_search import dijkstra
 from planning.maklink import MaklinkGraph, build_maklink_graph
 from planning.maps import MapSpec, build_configuration_space
+from planning.terrain import build_terrain_graph
 from planning.visibility import shortest_path
 
 MAKLINK_PLANNERS = ("dijkstra", "aco", "improved-aco")
@@ -55,7 +65,13 @@ class PlanResult:
         best_iteration: 1-based iteration at which the final best was first found
             (0 when no ant beat the Dijkstra path), else None.
         gammas: the chosen Gamma on each link of the route (MAKLINK planners), else None.
-        graph: the MAKLINK graph used (MAKLINK planners), else None.
+        graph: the MAKLINK graph used (MAKLINK planners; on a map with water the
+            terrain graph of :mod:`planning.terrain`), else None.
+        travel_time_s: planned travel time of the path under the cost model [s]
+            (with no water, length / land speed).
+        crossings: number of shoreline crossings of the path.
+
+    On a map with water, ``history`` and ``iteration_best`` are travel times [s].
     """
 
     planner: str
@@ -68,6 +84,8 @@ class PlanResult:
     best_iteration: int | None = None
     gammas: list[float] | None = None
     graph: MaklinkGraph | None = None
+    travel_time_s: float = float("nan")
+    crossings: int = 0
 
     def to_json(self) -> dict[str, Any]:
         """The JSON object of ``scripts/plan.py --json``."""
@@ -77,6 +95,8 @@ class PlanResult:
             "path": [[float(x), float(y)] for x, y in self.path],
             "route": list(self.route),
             "time_s": self.time_s,
+            "travel_time_s": self.travel_time_s,
+            "crossings": self.crossings,
         }
         if self.history is not None:
             data["history"] = list(self.history)
@@ -96,6 +116,7 @@ def plan(
     *,
     seed: int = 0,
     aco_options: dict[str, Any] | None = None,
+    cost: TravelCost | None = None,
 ) -> PlanResult:
     """Plan a collision-free path on a map.
 
@@ -105,6 +126,8 @@ def plan(
         seed: seeds the ant colonies (ignored by deterministic planners).
         aco_options: overrides of :class:`planning.aco.AcoParameters` fields (for a
             registered planner such as ``gcs``: its own options).
+        cost: the cost model (built for this map); default the map's water with
+            the default robot's speeds (:class:`planning.cost.RobotSpeeds`).
 
     Raises:
         PlanningError: on an unknown planner or bad options.
@@ -113,17 +136,34 @@ def plan(
     if planner not in PLANNERS:
         raise PlanningError(f"planner: unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
     t0 = time.perf_counter()
+    if cost is None:
+        cost = TravelCost.for_map(spec)
+    result = _plan(spec, planner, seed, aco_options, cost, t0)
+    result.travel_time_s = float(cost.path_time(result.path))
+    result.crossings = int(cost.crossings(result.path))
+    return result
+
+
+def _length(path: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(np.asarray(path), axis=0), axis=1)))
+
+
+def _plan(spec, planner, seed, aco_options, cost: TravelCost, t0: float) -> PlanResult:
     cspace = build_configuration_space(spec)
     if planner == "visibility":
         path, length = shortest_path(cspace)
         return PlanResult(planner, path, length, [], time.perf_counter() - t0)
 
     graph = build_maklink_graph(cspace)
+    if not cost.uniform:
+        graph = build_terrain_graph(graph, cost)
     if planner not in MAKLINK_PLANNERS:
         if planner not in _REGISTERED:
             raise PlanningError(f"planner: {planner!r} needs Drake; import systems.gcs_planner "
                                 "to register it")
         path, length, route = _REGISTERED[planner](graph, dict(aco_options or {}))
+        if not cost.uniform:
+            length = _length(path)
         return PlanResult(planner, path, length, [k + 1 for k in route],
                           time.perf_counter() - t0, graph=graph)
     route, length = dijkstra_route(graph)
@@ -132,7 +172,7 @@ def plan(
         return PlanResult(
             planner,
             path,
-            length,
+            length if cost.uniform else _length(path),
             [k + 1 for k in route],
             time.perf_counter() - t0,
             gammas=[0.5] * len(route),
@@ -143,16 +183,22 @@ def plan(
 
     parameters = AcoParameters.from_options(aco_options or {})
     result = optimise_route(
-        graph, route, parameters, improved=(planner == "improved-aco"), seed=seed
+        graph, route, parameters, improved=(planner == "improved-aco"), seed=seed, cost=cost
     )
+    history, iteration_best = result.history, result.iteration_best
+    length = result.length
+    if not cost.uniform:  # the colony's costs are land-equivalent lengths: report seconds
+        history = [h / cost.land_speed for h in history]
+        iteration_best = [h / cost.land_speed for h in iteration_best]
+        length = _length(result.path)
     return PlanResult(
         planner,
         result.path,
-        result.length,
+        length,
         [k + 1 for k in route],
         time.perf_counter() - t0,
-        history=result.history,
-        iteration_best=result.iteration_best,
+        history=history,
+        iteration_best=iteration_best,
         best_iteration=result.best_iteration,
         gammas=result.gammas,
         graph=graph,

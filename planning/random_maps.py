@@ -122,3 +122,41 @@ def random_map(
         pieces = [free] if isinstance(free, Polygon) else list(free.geoms)
         if any(p.covers(Point(start)) and p.covers(Point(goal)) for p in pieces):
             return spec
+
+
+def random_amphibious_map(
+    seed: int,
+    n_obstacles: int,
+    *,
+    n_water: int = 2,
+    convex: bool = True,
+    robot_radius: float = 0.0,
+    size: float | None = None,
+) -> MapSpec:
+    """A :func:`random_map` with ``n_water`` random water polygons added.
+
+    Each water polygon is a random polygon (convex, or star-shaped when
+    ``convex`` is False, like the obstacles) of circumradius 15-35 % of the field,
+    clipped to the bounds; water polygons may overlap (the map merges them) and
+    obstacles may stand in water. The start and goal lie in whichever terrain
+    the draw gives. The same arguments always give the same map.
+    """
+    if n_water < 0:
+        raise PlanningError(f"n_water: must be >= 0, got {n_water}")
+    spec = random_map(seed, n_obstacles, convex=convex, robot_radius=robot_radius, size=size)
+    rng = np.random.default_rng([seed, 7919])
+    x_min, y_min, x_max, y_max = spec.bounds
+    side = x_max - x_min
+    field = box(*spec.bounds)
+    water: list[list[list[float]]] = []
+    while len(water) < n_water:
+        centre = rng.uniform(0.15 * side, 0.85 * side, size=2)
+        radius = side * float(rng.uniform(0.15, 0.35))
+        polygon = Polygon(random_polygon(rng, centre, radius, convex)).intersection(field)
+        if not isinstance(polygon, Polygon) or not polygon.is_valid or polygon.area < 1e-4:
+            continue
+        coords = np.round(np.asarray(polygon.exterior.coords)[:-1], 6)
+        clipped = Polygon(coords)
+        if clipped.is_valid and field.covers(clipped):
+            water.append(coords.tolist())
+    return spec.with_changes(water=water)

@@ -2,19 +2,45 @@
 
     python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
         [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png]
+        [--land-speed M_PER_S] [--water-speed M_PER_S] [--crossing-time S]
 
 ``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
-time_s, and for ant colonies history and best_iteration). Bad input exits 2 with
-one line on stderr.
+time_s, travel_time_s, crossings, and for ant colonies history and
+best_iteration). On a map with ``water`` every planner but ``visibility``
+minimises the travel time with the given speeds and crossing time (defaults: the
+default robot's, see planning/cost.py). Bad input exits 2 with one line on stderr.
 """
 
 from __future__ import annotations
 
 import json
 
+import argparse
+
 from planning.cli import ArgumentParser, run_main
+from planning.cost import (
+    DEFAULT_CROSSING_TIME,
+    DEFAULT_LAND_SPEED,
+    DEFAULT_WATER_SPEED,
+    RobotSpeeds,
+    TravelCost,
+    positive_finite,
+)
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
+
+
+def positive_number(text: str) -> float:
+    """An argparse type: a positive finite number (else a one-line error, exit 2)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    try:
+        return positive_finite(value, "value")
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be a positive finite number, got {text!r}") from None
 
 
 def main(argv=None) -> int:
@@ -26,6 +52,16 @@ def main(argv=None) -> int:
     parser.add_argument("--ants", type=int, help="number of ants m")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--plot", help="write a PNG of map, links, graph and path")
+    parser.add_argument("--land-speed", type=positive_number,
+                        default=DEFAULT_LAND_SPEED,
+                        help=f"travel speed on land [m/s] (default {DEFAULT_LAND_SPEED})")
+    parser.add_argument("--water-speed", type=positive_number,
+                        default=DEFAULT_WATER_SPEED,
+                        help=f"travel speed in water [m/s] (default {DEFAULT_WATER_SPEED})")
+    parser.add_argument("--crossing-time", type=positive_number,
+                        default=DEFAULT_CROSSING_TIME,
+                        help=f"time lost per shoreline crossing [s] (default "
+                             f"{DEFAULT_CROSSING_TIME})")
     args = parser.parse_args(argv)
 
     if args.planner == "gcs":
@@ -38,7 +74,9 @@ def main(argv=None) -> int:
         options["iterations"] = args.iterations
     if args.ants is not None:
         options["ants"] = args.ants
-    result = plan(spec, args.planner, seed=args.seed, aco_options=options)
+    speeds = RobotSpeeds(args.land_speed, args.water_speed, args.crossing_time)
+    result = plan(spec, args.planner, seed=args.seed, aco_options=options,
+                  cost=TravelCost.for_map(spec, speeds))
 
     if args.plot:
         from diagrams.plotting import plan_figure, save_figure
@@ -46,6 +84,8 @@ def main(argv=None) -> int:
 
         cspace = result.graph.cspace if result.graph else build_configuration_space(spec)
         title = f"{args.planner}: {result.length:.4f} m"
+        if spec.water:
+            title += f", {result.travel_time_s:.1f} s, {result.crossings} crossing(s)"
         save_figure(plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title),
                     args.plot)
     if args.json:
@@ -54,6 +94,7 @@ def main(argv=None) -> int:
         route = " -> ".join(["S", *(f"V{k}" for k in result.route), "T"]) if result.route else "-"
         print(f"planner     {result.planner}")
         print(f"length      {result.length:.4f} m")
+        print(f"travel time {result.travel_time_s:.2f} s ({result.crossings} shoreline crossings)")
         print(f"waypoints   {len(result.path)}")
         print(f"route       {route}")
         print(f"time        {1000 * result.time_s:.1f} ms")

@@ -13,6 +13,12 @@ in u's set too, i.e. on the link between the cells. Consecutive points then lie
 in one convex cell, so every segment is collision-free, and because the cells
 tile free space the optimum is the exact shortest path. Drake solves the
 convex relaxation and rounds it (up to ``max_rounded_paths`` paths).
+
+On a map with water the graph is the terrain graph of :mod:`planning.terrain`:
+its cells are convex and each lies in one terrain, so an edge u -> v costs
+||x_u - x_v|| / speed(terrain of u), plus the crossing time when u and v lie in
+different terrains, and the program is exact for the weighted-region (travel
+time) problem up to the rounding.
 """
 
 import logging
@@ -31,6 +37,7 @@ from pydrake.solvers import (
     Cost,
     L2NormCost,
     LinearConstraint,
+    LinearCost,
     LinearEqualityConstraint,
 )
 from shapely.geometry import Point as ShapelyPoint
@@ -65,12 +72,26 @@ def plan_gcs(graph: MaklinkGraph, max_rounded_paths: int = 10
     polyhedra = [v.set() for v in cells]
     source = gcs.AddVertex(Point(start), "S")
     target = gcs.AddVertex(Point(goal), "T")
-    cost = L2NormCost(np.hstack([np.eye(2), -np.eye(2)]), np.zeros(2))
+    travel = getattr(graph, "cost", None)
+    weighted = travel is not None and not travel.uniform
+    in_water = getattr(graph, "cell_in_water", None)
+    vertex_cell = {v.id(): k for k, v in enumerate(cells)}
+
+    def weight(u) -> float:
+        k = vertex_cell.get(u.id())
+        return 1.0 if not weighted or k is None else travel.weight(in_water[k])
+
+    difference = np.hstack([np.eye(2), -np.eye(2)])
     link_between: dict[tuple[int, int], int] = {}
 
     def connect(u, v, u_set):
         edge = gcs.AddEdge(u, v)
+        cost = L2NormCost(weight(u) * difference, np.zeros(2))
         edge.AddCost(Binding[Cost](cost, np.concatenate([edge.xu(), edge.xv()])))
+        ku, kv = vertex_cell.get(u.id()), vertex_cell.get(v.id())
+        if weighted and ku is not None and kv is not None and in_water[ku] != in_water[kv]:
+            crossing = LinearCost(np.zeros(2), travel.crossing_time)
+            edge.AddCost(Binding[Cost](crossing, edge.xv()))
         if isinstance(u_set, HPolyhedron):
             A, b = u_set.A(), u_set.b()
             constraint = LinearConstraint(A, np.full(len(b), -np.inf), b)

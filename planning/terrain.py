@@ -1,0 +1,211 @@
+"""Terrain-pure convex cells and the network graph over them, for maps with water.
+
+The MAKLINK graph (:mod:`planning.maklink`) is built on the obstacles alone. On a
+map with water its convex cells are cut again by the shoreline, so that each
+piece lies in one terrain:
+
+1. The free-space boundary, the MAKLINK links and the shoreline are noded
+   together and polygonised (faces outside free space are dropped): the faces are the MAKLINK cells
+   cut by the shoreline. Each face lies in one terrain and inside one MAKLINK
+   cell, and a MAKLINK link that crosses the shoreline is split there.
+2. A face that is not convex (the shoreline bends inside a cell, or a pond lies
+   inside one) is cut into triangles by a constrained Delaunay triangulation,
+   and neighbouring triangles are merged again while the union stays convex
+   (Hertel-Mehlhorn).
+3. The *portals* are the segments two pieces share: pieces of MAKLINK links,
+   pieces of shoreline, and the diagonals of step 2. A path through the pieces
+   crosses one portal from each piece into the next, so the point where it
+   crosses the shoreline is a choice (an ant colony picks one point per portal).
+
+The result is a :class:`TerrainGraph`, a :class:`planning.maklink.MaklinkGraph`
+whose ``links`` are the portals and ``cells`` the pieces, so every planner over
+the MAKLINK graph runs on it unchanged. Its network graph joins portal midpoints
+(then S and T) that bound a common piece, with edge weights the travel time [s]
+inside the piece plus half the crossing time at each shoreline end. Any segment
+between two points on the boundary of one piece lies in that convex piece, so in
+one terrain and in free space.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Point, Polygon
+from shapely.ops import polygonize, unary_union
+
+from planning.cost import TravelCost
+from planning.maklink import GEOMETRY_TOLERANCE, FreeLink, MaklinkGraph, is_convex
+
+_MIN_AREA = 1e-12  # [m^2], faces smaller than this are rounding slivers
+
+
+@dataclasses.dataclass(frozen=True)
+class TerrainGraph(MaklinkGraph):
+    """A MAKLINK graph refined at the shoreline (see the module docstring).
+
+    Attributes (beyond :class:`MaklinkGraph`, whose ``links`` are the portals and
+    ``cells`` the terrain-pure convex pieces, and whose ``adjacency`` weights are
+    travel times [s]):
+        maklink: the MAKLINK graph on the obstacles that was refined.
+        cell_in_water: for each piece, True when it lies in water.
+        link_is_shore: for each portal, True when it is a piece of shoreline.
+        cost: the cost model the weights were computed with.
+    """
+
+    maklink: MaklinkGraph
+    cell_in_water: tuple[bool, ...]
+    link_is_shore: tuple[bool, ...]
+    cost: TravelCost
+
+    def leg_weight(self, i: int, j: int) -> float:
+        """Time per metre [s/m] of the piece shared by portals i and j (node indices)."""
+        cells = self.node_cells(i) & self.node_cells(j)
+        if not cells:
+            raise ValueError(f"nodes {i} and {j} bound no common piece")
+        return min(self.cost.weight(self.cell_in_water[c]) for c in cells)
+
+    def node_cells(self, node: int) -> set[int]:
+        """The pieces a node (portal, S or T) bounds or lies in."""
+        if node < len(self.links):
+            return set(self.link_cells[node])
+        point = self.nodes[node]
+        return {k for k, c in enumerate(self.cells) if c.covers(Point(point))}
+
+    def shore_count(self, route: list[int]) -> int:
+        """Number of shoreline portals on a route of 0-based portal indices."""
+        return sum(1 for k in route if self.link_is_shore[k])
+
+
+def _polygons(geometry) -> list[Polygon]:
+    if geometry.is_empty:
+        return []
+    if isinstance(geometry, Polygon):
+        return [geometry]
+    return [g for g in getattr(geometry, "geoms", []) if isinstance(g, Polygon) and not g.is_empty]
+
+
+def _lines(geometry) -> list[LineString]:
+    if geometry.is_empty:
+        return []
+    if isinstance(geometry, LineString):
+        return [geometry]
+    out = []
+    for g in getattr(geometry, "geoms", []):
+        out += _lines(g)
+    return out
+
+
+def convex_pieces(face: Polygon) -> list[Polygon]:
+    """Convex polygons that tile ``face``: itself when convex, else merged triangles."""
+    if not face.interiors and is_convex(face):
+        return [face]
+    triangles = [t for t in _polygons(shapely.constrained_delaunay_triangles(face))
+                 if t.area > _MIN_AREA]
+    pieces = [shapely.normalize(t) for t in triangles]
+    merged = True
+    while merged:  # Hertel-Mehlhorn: drop diagonals while the union stays convex
+        merged = False
+        for i in range(len(pieces)):
+            for j in range(i + 1, len(pieces)):
+                shared = pieces[i].intersection(pieces[j])
+                if shared.length <= GEOMETRY_TOLERANCE:
+                    continue
+                union = unary_union([pieces[i], pieces[j]])
+                if isinstance(union, Polygon) and not union.interiors and is_convex(union):
+                    pieces[i] = shapely.normalize(shapely.simplify(union, 0.0))
+                    pieces.pop(j)
+                    merged = True
+                    break
+            if merged:
+                break
+    return pieces
+
+
+def build_terrain_graph(graph: MaklinkGraph, cost: TravelCost) -> TerrainGraph:
+    """Refine a MAKLINK graph at the shoreline of ``cost.water`` (see the module docstring)."""
+    cspace = graph.cspace
+    free = cspace.free
+    water = cost.water
+    lines = []
+    for component in cspace.components():
+        for ring in [component.exterior, *component.interiors]:
+            lines.append(LineString(ring.coords))
+    lines += [LineString([link.p0, link.p1]) for link in graph.links]
+    if water is not None:  # whole rings: noded with the rest, they leave no dangling ends
+        lines += _lines(water.boundary)
+    noded = unary_union(lines)
+    shapely.prepare(free)
+    faces = [shapely.normalize(f) for f in polygonize(noded)
+             if f.area > _MIN_AREA and free.contains(f.representative_point())]
+    pieces: list[Polygon] = []
+    for face in faces:
+        pieces += convex_pieces(face)
+    in_water = tuple(bool(cost.in_water(p.representative_point().coords[0])) for p in pieces)
+
+    # Portals: the boundary segments that two pieces share.
+    tree = shapely.STRtree(pieces)
+    shared: dict[tuple[int, int], list[np.ndarray]] = {}
+    for i, piece in enumerate(pieces):
+        for j in tree.query(piece, predicate="intersects"):
+            j = int(j)
+            if j <= i:
+                continue
+            common = piece.intersection(pieces[j])
+            if common.length <= GEOMETRY_TOLERANCE or common.area > _MIN_AREA:
+                continue
+            coords = np.vstack([np.asarray(g.coords) for g in _lines(common)])
+            shared[(i, j)] = coords
+    portals: list[FreeLink] = []
+    link_cells: list[tuple[int, ...]] = []
+    is_shore: list[bool] = []
+    for (i, j), coords in sorted(shared.items()):
+        direction = coords[-1] - coords[0]
+        if np.allclose(direction, 0):
+            direction = coords[1] - coords[0]
+        t = (coords - coords[0]) @ direction
+        p0, p1 = coords[int(np.argmin(t))], coords[int(np.argmax(t))]
+        if np.linalg.norm(p1 - p0) <= GEOMETRY_TOLERANCE:
+            continue
+        portals.append(FreeLink(tuple(map(float, p0)), tuple(map(float, p1))))
+        link_cells.append((i, j))
+        is_shore.append(in_water[i] != in_water[j])
+
+    n = len(portals)
+    midpoints = np.array([p.midpoint for p in portals]).reshape(-1, 2)
+    nodes = np.vstack([midpoints, cspace.map.start, cspace.map.goal])
+    members: list[set[int]] = [set() for _ in pieces]
+    for k, (i, j) in enumerate(link_cells):
+        members[i].add(k)
+        members[j].add(k)
+    piece_tree = shapely.STRtree(pieces)
+    for node, p in ((n, cspace.map.start), (n + 1, cspace.map.goal)):
+        for c in piece_tree.query(Point(p), predicate="covered_by"):
+            members[int(c)].add(node)
+    half = 0.5 * cost.crossing_time
+    adjacency: dict[int, dict[int, float]] = {i: {} for i in range(n + 2)}
+    for c, nodes_of_piece in enumerate(members):
+        w = cost.weight(in_water[c])
+        ordered = sorted(nodes_of_piece)
+        for x, a in enumerate(ordered):
+            for b in ordered[x + 1:]:
+                time = float(np.linalg.norm(nodes[a] - nodes[b])) * w
+                time += half * ((a < n and is_shore[a]) + (b < n and is_shore[b]))
+                if time < adjacency[a].get(b, np.inf):
+                    adjacency[a][b] = time
+                    adjacency[b][a] = time
+    return TerrainGraph(
+        cspace=cspace,
+        links=tuple(portals),
+        cells=tuple(pieces),
+        link_cells=tuple(link_cells),
+        nodes=nodes,
+        adjacency=adjacency,
+        given_links=graph.given_links,
+        maklink=graph,
+        cell_in_water=in_water,
+        link_is_shore=tuple(is_shore),
+        cost=cost,
+    )
+
