@@ -250,11 +250,12 @@ def connect_random_feeds(build: BuildContext, add: Callable[[str, Any], Any]) ->
 
 
 def _planner_system(section, build: BuildContext):
-    from diagrams.scenario import planning_map  # (scenario.py imports this module)
+    from diagrams.scenario import planning_map, robot_speeds  # (scenario.py imports this module)
 
     aco_options = {f.name: getattr(section.aco, f.name) for f in dataclasses.fields(section.aco)}
     return PlannerSystem(planning_map(build.map, section.safety_margin), section.kind,
-                         aco_options, build.scenario.random_seed)
+                         aco_options, build.scenario.random_seed,
+                         speeds=robot_speeds(build.scenario))
 
 
 def _water_plant(section, build: BuildContext):

@@ -38,9 +38,11 @@ from pydrake.systems.analysis import SimulatorConfig
 from diagrams.errors import ScenarioError
 from diagrams.registry import check_kind
 from planning.aco import AcoParameters
+from planning.cost import RobotSpeeds
 from planning.io import read_text
 from planning.maps import MapSpec, load_map, parse_map
 from systems.allocation import JetParameters
+from systems.amphibious import AmphibiousParameters
 from systems.guidance import ControllerParameters
 from systems.hydrodynamics import SphereParameters
 from systems.land_plant import LandParameters
@@ -65,6 +67,7 @@ class MapSection:
     robot_radius: Optional[float] = None  # footprint radius [m]; overrides the map file's
     free_links: Optional[list[list[list[float]]]] = None  # inline given MAKLINK links [m]
     ignore_free_links: bool = False  # build our own MAKLINK links even if the file gives some
+    water: Optional[list[list[list[float]]]] = None  # inline water polygons [m]; none: all land
 
 
 @dataclasses.dataclass
@@ -80,6 +83,7 @@ class PlantSection:
     sphere: SphereParameters = dataclasses.field(default_factory=SphereParameters)
     jets: JetParameters = dataclasses.field(default_factory=JetParameters)
     land: LandParameters = dataclasses.field(default_factory=LandParameters)
+    amphibious: AmphibiousParameters = dataclasses.field(default_factory=AmphibiousParameters)
     initial_heading_deg: Optional[float] = None  # [deg]; default: facing the first waypoint
 
 
@@ -163,6 +167,7 @@ def validate(scenario: Scenario) -> Scenario:
     s.plant.sphere = _revalidate(s.plant.sphere, "plant")
     s.plant.jets = _revalidate(s.plant.jets, "plant")
     s.plant.land = _revalidate(s.plant.land, "plant")
+    s.plant.amphibious = _revalidate(s.plant.amphibious, "plant.amphibious")
     s.sensor.ndi = _revalidate(s.sensor.ndi, "sensor")
     s.controller.los = _revalidate(s.controller.los, "controller")
     s.current = _revalidate(s.current, "current")
@@ -287,7 +292,22 @@ def resolve_map(section: MapSection, base: Path) -> MapSpec:
                             "robot_radius": section.robot_radius or 0.0}
     if section.free_links is not None and not section.ignore_free_links:
         data["free_links"] = section.free_links
+    if section.water is not None:
+        data["water"] = section.water
     return parse_map(data, source="map")
+
+
+def robot_speeds(scenario: "Scenario") -> RobotSpeeds:
+    """The planners' cost model of a scenario's robot (see :mod:`planning.cost`).
+
+    In water the controller's cruise speed; on land the same, limited by the gait's
+    speed limit; per crossing the time the plant loses folding or unfolding the legs
+    (``plant.amphibious.lost_time``).
+    """
+    cruise = scenario.controller.los.cruise_speed
+    return RobotSpeeds(land_speed=min(cruise, scenario.plant.land.max_speed),
+                       water_speed=cruise,
+                       crossing_time=scenario.plant.amphibious.lost_time)
 
 
 def planning_map(spec: MapSpec, safety_margin: float) -> MapSpec:

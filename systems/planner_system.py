@@ -10,6 +10,7 @@ from pydrake.common.value import AbstractValue, Value
 from pydrake.systems.framework import LeafSystem
 
 import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
+from planning.cost import RobotSpeeds, TravelCost
 from planning.errors import PlanningError
 from planning.maps import MapSpec
 from planning.planners import PlanResult, plan, planner_names
@@ -43,10 +44,12 @@ class PlannerSystem(LeafSystem):
         planner: any name of :func:`planning.planners.planner_names`.
         aco_options: overrides of the ant colony parameters (used by the ant colonies only).
         default_seed: the seed when ``seed_draw`` is unconnected.
+        speeds: the robot's speeds and crossing time of the cost model (on a map with
+            water the planners minimise travel time; default the default robot's).
     """
 
     def __init__(self, spec: MapSpec, planner: str, aco_options: dict[str, Any] | None = None,
-                 default_seed: int = 0):
+                 default_seed: int = 0, speeds: RobotSpeeds | None = None):
         super().__init__()
         if planner not in planner_names():
             raise PlanningError(f"planner.kind: unknown planner {planner!r}; "
@@ -55,6 +58,7 @@ class PlannerSystem(LeafSystem):
         self._planner = planner
         self._aco_options = dict(aco_options or {})
         self._default_seed = default_seed
+        self._cost = TravelCost.for_map(spec, speeds)
         self._seed_port = self.DeclareVectorInputPort(
             "seed_draw", 1, random_type=RandomDistribution.kUniform)
         self._plan_index = self.DeclareAbstractState(AbstractValue.Make(None))
@@ -77,7 +81,8 @@ class PlannerSystem(LeafSystem):
 
     def _plan(self, context, state) -> None:
         options = self._aco_options if self._planner in ("aco", "improved-aco") else None
-        result = plan(self._spec, self._planner, seed=self.seed(context), aco_options=options)
+        result = plan(self._spec, self._planner, seed=self.seed(context), aco_options=options,
+                      cost=self._cost)
         result.graph = None  # keep the state small and copyable
         state.get_mutable_abstract_state(self._plan_index).set_value(result)
 

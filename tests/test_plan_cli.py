@@ -30,7 +30,11 @@ def test_json_keys_and_paper_route():
     out = run(TEXTBOOK, "--planner", "dijkstra", "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
-    assert set(data) == {"planner", "length", "path", "route", "time_s"}
+    assert set(data) == {"planner", "length", "path", "route", "time_s", "travel_time_s",
+                         "crossings"}
+    # No water: all land, so the travel time is the length at the default land speed.
+    assert data["crossings"] == 0
+    assert data["travel_time_s"] == pytest.approx(data["length"] / 0.08)
     assert data["route"] == [8, 7, 6, 12, 13, 11]
     assert data["path"][0] == [0.2, 1.8] and data["path"][-1] == [1.6, 0.9]
     assert len(data["path"]) == 8
@@ -134,3 +138,39 @@ def test_gcs_planner_json():
     assert data["length"] == pytest.approx(2 * math.hypot(0.4, 0.2) + math.hypot(0.4, 0.4)
                                            + math.hypot(0.2, 0.1), abs=1e-6)
     assert out.stderr == ""  # Drake's INFO logging is silenced
+
+
+WET = {**GOOD, "water": [[[1.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, 2.0]]]}
+
+
+def test_water_map_json_reports_travel_time_and_crossings(tmp_path):
+    path = write_map(tmp_path, WET)
+    out = run(path, "--planner", "improved-aco", "--json", "--land-speed", "0.05",
+              "--water-speed", "0.2", "--crossing-time", "2", "--plot", tmp_path / "p.png")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["crossings"] == 1
+    # Lower bound by hand: at least 0.8 m to the shore on land (x from 0.2 to 1.0),
+    # at least 0.6 m beyond it in water (to x = 1.8), and one crossing.
+    assert data["travel_time_s"] >= 0.8 / 0.05 + 0.6 / 0.2 + 2 - 1e-9
+    assert (tmp_path / "p.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("flag, value", [("--land-speed", "0"), ("--water-speed", "-1"),
+                                         ("--crossing-time", "nan"), ("--land-speed", "fast"),
+                                         ("--crossing-time", "0"), ("--water-speed", "inf")])
+def test_bad_speed_flags_exit_2(tmp_path, flag, value):
+    out = run(write_map(tmp_path, WET), "--planner", "dijkstra", flag, value)
+    assert out.returncode == 2
+    assert flag in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("water, field", [
+    ([[[0.1, 0.1], [1.0, 1.0], [1.0, 0.1], [0.1, 1.0]]], "water[0]"),
+    ([[[0.1, 0.1], [1.0, 1.0]]], "water[0]"),
+    ([[[1.0, 1.0], [2.5, 1.0], [2.5, 1.5]]], "water[0]"),
+])
+def test_bad_water_exits_2_naming_the_field(tmp_path, water, field):
+    out = run(write_map(tmp_path, {**GOOD, "water": water}), "--planner", "dijkstra")
+    assert out.returncode == 2
+    assert field in out.stderr and len(out.stderr.strip().splitlines()) == 1
