@@ -1,7 +1,7 @@
 """Plan a path on a map file.
 
     python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
-        [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png]
+        [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png|.pdf|.svg]
         [--land-speed M_PER_S] [--water-speed M_PER_S] [--crossing-time S]
 
 ``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
@@ -13,11 +13,11 @@ default robot's, see planning/cost.py). Bad input exits 2 with one line on stder
 
 from __future__ import annotations
 
+import argparse
 import json
 
-import argparse
-
-from planning.cli import ArgumentParser, run_main
+from planning.aco import MAX_ANTS, MAX_ITERATIONS
+from planning.cli import ArgumentParser, output_file, positive_int, run_main
 from planning.cost import (
     DEFAULT_CROSSING_TIME,
     DEFAULT_LAND_SPEED,
@@ -28,6 +28,8 @@ from planning.cost import (
 )
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
+
+PLOT_FORMATS = ("png", "pdf", "svg")
 
 
 def positive_number(text: str) -> float:
@@ -48,27 +50,28 @@ def main(argv=None) -> int:
     parser.add_argument("map", help="map file (YAML, metres)")
     parser.add_argument("--planner", required=True, help="one of: " + ", ".join(PLANNERS))
     parser.add_argument("--seed", type=int, default=0, help="random seed of the ant colonies")
-    parser.add_argument("--iterations", type=int, help="ant colony iterations NC")
-    parser.add_argument("--ants", type=int, help="number of ants m")
+    parser.add_argument("--iterations", type=positive_int,
+                        help=f"ant colony iterations NC (1..{MAX_ITERATIONS})")
+    parser.add_argument("--ants", type=positive_int, help=f"number of ants m (1..{MAX_ANTS})")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--plot", help="write a PNG of map, links, graph and path")
-    parser.add_argument("--land-speed", type=positive_number,
-                        default=DEFAULT_LAND_SPEED,
+    parser.add_argument("--plot", help="write a figure of map, links, graph and path "
+                        "(.png, .pdf or .svg)")
+    parser.add_argument("--land-speed", type=positive_number, default=DEFAULT_LAND_SPEED,
                         help=f"travel speed on land [m/s] (default {DEFAULT_LAND_SPEED})")
-    parser.add_argument("--water-speed", type=positive_number,
-                        default=DEFAULT_WATER_SPEED,
+    parser.add_argument("--water-speed", type=positive_number, default=DEFAULT_WATER_SPEED,
                         help=f"travel speed in water [m/s] (default {DEFAULT_WATER_SPEED})")
-    parser.add_argument("--crossing-time", type=positive_number,
-                        default=DEFAULT_CROSSING_TIME,
+    parser.add_argument("--crossing-time", type=positive_number, default=DEFAULT_CROSSING_TIME,
                         help=f"time lost per shoreline crossing [s] (default "
                              f"{DEFAULT_CROSSING_TIME})")
     args = parser.parse_args(argv)
+    plot = output_file(args.plot, "--plot", PLOT_FORMATS) if args.plot else None
 
     if args.planner == "gcs":
         import systems.gcs_planner  # noqa: F401  (registers the Drake GCS planner)
     spec = load_map(args.map)
     options = {}
-    if args.planner not in ("aco", "improved-aco") and (args.iterations or args.ants):
+    if args.planner not in ("aco", "improved-aco") and (
+            args.iterations is not None or args.ants is not None):
         raise ValueError("--iterations and --ants: only for the aco and improved-aco planners")
     if args.iterations is not None:
         options["iterations"] = args.iterations
@@ -78,7 +81,7 @@ def main(argv=None) -> int:
     result = plan(spec, args.planner, seed=args.seed, aco_options=options,
                   cost=TravelCost.for_map(spec, speeds))
 
-    if args.plot:
+    if plot:
         from diagrams.plotting import plan_figure, save_figure
         from planning.maps import build_configuration_space
 
@@ -86,8 +89,11 @@ def main(argv=None) -> int:
         title = f"{args.planner}: {result.length:.4f} m"
         if spec.water:
             title += f", {result.travel_time_s:.1f} s, {result.crossings} crossing(s)"
-        save_figure(plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title),
-                    args.plot)
+        figure = plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title)
+        try:
+            save_figure(figure, plot)
+        except OSError as e:
+            raise ValueError(f"--plot {plot}: cannot be written ({e.strerror})") from None
     if args.json:
         print(json.dumps(result.to_json()))
     else:
