@@ -1,0 +1,146 @@
+"""The hybrid amphibious plant: witness at the shoreline, mode switch, continuity, dynamics."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from shapely.geometry import box
+
+from systems.allocation import JetParameters
+from systems.amphibious import LAND, WATER, AmphibiousParameters, Shoreline
+from systems.amphibious_plant import AmphibiousPlant, land_derivatives
+from systems.hydrodynamics import SphereParameters, derivatives
+from systems.land_plant import LandParameters
+
+FORWARD = [0.0, 0.3, 0.3, 0.0]  # the two rear jets: pure surge
+POND = box(0.0, 1.0, 3.0, 3.0)  # water for y >= 1 m
+
+
+def simulate(pose, water=POND, thrusts=FORWARD, duration=12.0, error_control=True):
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(AmphibiousPlant(SphereParameters(), JetParameters(),
+                                              LandParameters(), AmphibiousParameters(),
+                                              water, pose))
+    source = builder.AddSystem(ConstantVectorSource(thrusts))
+    builder.Connect(source.get_output_port(), plant.get_jet_thrusts_input_port())
+    state_log = LogVectorOutput(plant.get_state_output_port(), builder, 0.01)
+    mode_log = LogVectorOutput(plant.get_mode_output_port(), builder, 0.01)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(SimulatorConfig(
+        integration_scheme="runge_kutta3" if error_control else "runge_kutta2",
+        max_step_size=1 / 60, use_error_control=error_control, accuracy=1e-4), simulator)
+    context = simulator.get_mutable_context()
+    context.SetAccuracy(1e-4)
+    plant_context = plant.GetMyContextFromRoot(context)
+    switches = []  # (time, x, y) of each switch, read after every step
+
+    def monitor(root):
+        record = plant.last_switch(plant_context)
+        if plant.crossings(plant_context) > len(switches):
+            switches.append(record)
+
+    simulator.set_monitor(monitor)
+    simulator.AdvanceTo(duration)
+    return plant, plant_context, state_log.FindLog(context), mode_log.FindLog(context), switches
+
+
+def test_signed_distance_to_the_shoreline():
+    shore = Shoreline(POND)
+    assert shore.signed_distance(0.5, 1.3) == pytest.approx(0.3)
+    assert shore.signed_distance(0.5, 0.6) == pytest.approx(-0.4)
+    assert shore.mode_at(0.5, 1.0) == WATER and shore.mode_at(0.5, 0.99) == LAND
+    assert Shoreline(None).signed_distance(0.0, 0.0) == -math.inf
+
+
+def test_witness_fires_once_at_the_shoreline_and_the_mode_switches():
+    plant, context, states, modes, switches = simulate((0.5, 0.5, math.pi / 2))
+    assert plant.crossings(context) == 1 and plant.firings(context) == 1
+    assert plant.mode(context) == WATER
+    t, x, y = plant.last_switch(context)
+    assert abs(y - 1.0) < 1e-3 and x == pytest.approx(0.5, abs=1e-6)  # within 1 mm
+    # Crawling at the 0.08 m/s gait limit from rest (lag 0.3 s): 0.5 m takes about
+    # 0.5 / 0.08 + 0.3 + the jets' 0.1 s spin-up = 6.65 s.
+    assert t == pytest.approx(6.6, abs=0.15)
+    mode = modes.data()[0]
+    assert mode[0] == LAND and mode[-1] == WATER
+    assert np.count_nonzero(np.diff(mode)) == 1
+
+
+def test_the_witness_never_fires_when_the_robot_stays_in_one_terrain():
+    for pose in ((0.2, 0.5, 0.0), (0.2, 2.0, 0.0)):  # along the shore, on land and in water
+        plant, context, _, modes, _ = simulate(pose, duration=8.0)
+        assert plant.firings(context) == 0 and plant.crossings(context) == 0
+        assert np.all(modes.data()[0] == (WATER if pose[1] > 1 else LAND))
+    plant, context, _, _, switches = simulate((0.5, 0.5, math.pi / 2), water=None)
+    assert plant.firings(context) == 0 and plant.mode(context) == LAND  # no water: stays on land
+
+
+def test_two_crossings_out_and_back():
+    ditch = box(0.0, 0.8, 3.0, 1.2)  # a 0.4 m wide channel crossed straight
+    plant, context, _, _, switches = simulate((0.5, 0.5, math.pi / 2), water=ditch,
+                                              duration=30.0)
+    assert plant.crossings(context) == 2 and plant.firings(context) == 2
+    assert plant.mode(context) == LAND
+    assert [y for _, _, y in switches] == pytest.approx([0.8, 1.2], abs=1e-3)
+
+
+def test_state_is_continuous_across_the_switch():
+    plant, context, states, modes, switches = simulate((0.5, 0.5, math.pi / 2))
+    t = states.sample_times()
+    data = states.data()
+    k = int(np.searchsorted(t, plant.last_switch(context)[0]))
+    # Across the switch (one 10 ms log step) nothing jumps: the position moves by
+    # at most speed x step, the velocities by at most what the 0.3 s lag allows.
+    jump = np.abs(data[:, k] - data[:, k - 1])
+    assert jump[0] < 1e-3 and jump[1] <= 0.09 * 0.01 + 1e-9
+    assert np.all(jump[3:6] < 0.01)
+
+
+def test_crossing_slows_to_the_fraction_of_the_land_speed():
+    p = AmphibiousParameters()
+    plant, context, states, _, _ = simulate((0.5, 0.5, math.pi / 2), duration=9.0)
+    t_switch = plant.last_switch(context)[0]
+    t = states.sample_times()
+    speed = np.hypot(states.data()[3], states.data()[4])
+    during = speed[(t > t_switch + 1.5) & (t < t_switch + p.crossing_time)]
+    before = speed[(t > 3.0) & (t < t_switch)]
+    assert np.all(during <= p.crossing_speed_fraction * LandParameters().max_speed + 1e-3)
+    assert np.all(before == pytest.approx(0.08, abs=1e-3))
+    assert p.lost_time == pytest.approx(4.0 * 0.75)
+
+
+def test_derivatives_are_the_water_model_in_water_and_the_gait_on_land():
+    sphere, jets, land, amphibious = (SphereParameters(), JetParameters(), LandParameters(),
+                                      AmphibiousParameters())
+    plant = AmphibiousPlant(sphere, jets, land, amphibious, POND, (0.5, 2.0, 0.3))
+    context = plant.CreateDefaultContext()
+    x = np.array([0.5, 2.0, 0.3, 0.05, 0.01, 0.02, 0.1, 0.2, 0.3, 0.1])
+    context.SetContinuousState(x)
+    plant.get_jet_thrusts_input_port().FixValue(context, [0.1, 0.2, 0.3, 0.1])
+    got = plant.EvalTimeDerivatives(context).CopyToVector()
+    from systems.allocation import allocation_matrix
+
+    eta_dot, nu_dot = derivatives(sphere, x[:3], x[3:6], allocation_matrix(jets) @ x[6:])
+    np.testing.assert_allclose(got[:6], [*eta_dot, *nu_dot])
+    np.testing.assert_allclose(got[6:], (np.array([0.1, 0.2, 0.3, 0.1]) - x[6:]) / 0.1)
+    # On land, by hand: u_dot = (u_cmd - u) / 0.3 with u_cmd clipped at 0.08 m/s.
+    plant.set_pose(context, (0.5, 0.5, 0.0))
+    context.SetContinuousState(np.array([0.5, 0.5, 0.0, 0.02, 0.01, 0.0, 0.5, 0.5, 0.5, 0.5]))
+    got = plant.EvalTimeDerivatives(context).CopyToVector()
+    assert plant.mode(context) == LAND
+    assert got[0] == pytest.approx(0.02) and got[1] == pytest.approx(0.01)
+    assert got[4] == pytest.approx(-0.01 / amphibious.sway_time_constant)
+    ref = land_derivatives(sphere, land, amphibious, np.array([0.5, 0.5, 0, 0.02, 0.01, 0]),
+                           allocation_matrix(jets) @ np.full(4, 0.5))
+    np.testing.assert_allclose(got[:6], ref)
+
+
+def test_bad_amphibious_parameters_name_the_field():
+    for field, value in (("crossing_time", 0.0), ("crossing_speed_fraction", 1.5),
+                         ("crossing_time", math.nan), ("sway_time_constant", -1.0)):
+        with pytest.raises(ValueError, match=f"plant.amphibious.{field}"):
+            AmphibiousParameters(**{field: value})
