@@ -48,7 +48,9 @@ Interpretations of the paper, applied consistently:
 """
 
 
+import bisect
 import dataclasses
+import itertools
 import math
 from typing import TYPE_CHECKING, Any
 
@@ -240,10 +242,26 @@ def roulette(weights: np.ndarray, draw: float) -> int:
 
     ``draw`` is uniform in [0, 1). All-zero or non-finite weights choose uniformly.
     """
-    c = np.cumsum(weights)
+    c = weights.cumsum()  # the array methods skip numpy's dispatch wrappers (hot loop)
+    total = float(c[-1])
+    if total > 0 and math.isfinite(total):
+        return min(int(c.searchsorted(draw * total, side="right")), len(c) - 1)
+    return min(int(draw * len(c)), len(c) - 1)
+
+
+def weighted_choice(tau: list[float], eta_beta: list[float], alpha: float,
+            feedback: list[float] | None, draw: float) -> int:
+    """``roulette(transition_weights(...), draw)`` on lists of floats (the colonies' hot loop)."""
+    if alpha == 1:
+        w = [t * e for t, e in zip(tau, eta_beta)]
+    else:
+        w = [t**alpha * e for t, e in zip(tau, eta_beta)]
+    if feedback is not None:
+        w = [x * f for x, f in zip(w, feedback)]
+    c = list(itertools.accumulate(w))
     total = c[-1]
     if total > 0 and math.isfinite(total):
-        return min(int(np.searchsorted(c, draw * total, side="right")), len(c) - 1)
+        return min(bisect.bisect_right(c, draw * total), len(c) - 1)
     return min(int(draw * len(c)), len(c) - 1)
 
 
@@ -328,6 +346,7 @@ def optimise_route(
 
     # eta^beta between every point of link i-1 (or S) and every point of link i (eq. 8).
     eta_beta = [np.power(1.0 / np.maximum(legs[i], _MIN_DISTANCE), p.beta) for i in range(d)]
+    eta_lists = [e.tolist() for e in eta_beta]
     tau = [np.full(n + 1, p.tau0) for n in counts]
     phi = [np.zeros(n + 1) for n in counts]
     neg = [np.full(n + 1, p.delta**p.gamma) for n in counts]  # (delta - phi)^gamma
@@ -342,16 +361,19 @@ def optimise_route(
     for t in range(1, p.iterations + 1):
         choice = np.zeros((m, d), dtype=int)
         draws = rng.random((d, m))
-        at = np.zeros(m, dtype=int)  # index of each ant's point on the previous link (S: 0)
+        at = [0] * m  # index of each ant's point on the previous link (S: 0)
         for i in range(d):
-            tau_i, eta_i = tau[i], eta_beta[i]
-            feedback = neg[i] if improved else None
+            # Plain floats in this hot loop: the same arithmetic as transition_weights and
+            # roulette (same products, sequential cumulative sum), several times faster.
+            tau_i, eta_i = tau[i].tolist(), eta_lists[i]
+            feedback = neg[i].tolist() if improved else None
+            draws_i = draws[i].tolist()
             for k in range(m):
-                j = roulette(transition_weights(tau_i, eta_i[at[k]], p.alpha, feedback),
-                             draws[i, k])
+                j = weighted_choice(tau_i, eta_i[at[k]], p.alpha, feedback, draws_i[k])
                 choice[k, i] = j
                 tau_i[j] = (1.0 - p.rho) * tau_i[j] + p.rho * p.tau0  # eq. 9
-            at = choice[:, i]
+            tau[i][:] = tau_i
+            at = choice[:, i].tolist()
 
         lengths = walk_length(choice)
         kb, kw = int(np.argmin(lengths)), int(np.argmax(lengths))

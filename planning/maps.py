@@ -12,6 +12,8 @@ The map file is a contract (YAML, all lengths in metres)::
       - [[x0, y0], [x1, y1]]   # entry k is link V(k+1); Gamma runs from the first point to the second
     water:                     # optional: simple polygons of water; the rest of the field is land
       - [[x, y], [x, y], [x, y]]
+    targets:                   # optional: visit each once, in any order, between start and goal
+      - [x, y]
 
 Decisions recorded here:
 - ``water`` polygons must be simple, have 3 or more vertices and lie inside the
@@ -29,6 +31,11 @@ Decisions recorded here:
   it is hardly larger than needed (narrow gaps stay open), and each corner adds
   at most one vertex.
 - Walls shrink by the radius; inflated obstacles are clipped to the shrunken box.
+- ``targets`` (a multi-target mission, :mod:`planning.mission`): every target lies
+  in the bounds, in free space of the configuration space, and is reachable from
+  the start; two targets closer than ``TARGET_SEPARATION`` are duplicates and a
+  target that close to the start or the goal is refused too (the start and the
+  goal are visited anyway). A round trip sets ``goal`` equal to ``start``.
 """
 
 from __future__ import annotations
@@ -53,6 +60,7 @@ from planning.validation import (
     quote,
     read_number,
     read_point,
+    read_points,
     read_polygon,
 )
 
@@ -73,8 +81,14 @@ MIN_ASPECT = 1e-3
 MAX_OFFSET = 1e6
 #: Most points (obstacle vertices plus free-link ends) in one map.
 MAX_POINTS = 100_000
+#: Targets closer than this fraction of the map size to each other, the start or the goal
+#: are refused as duplicates (1e-6 m on the paper's 2 m maps).
+TARGET_SEPARATION = 5e-7
+#: Most targets a map may have: the leg matrix plans about n^2 / 2 legs.
+MAX_TARGETS = 200
 
-_KNOWN_KEYS = {"bounds", "obstacles", "start", "goal", "robot_radius", "free_links", "water"}
+_KNOWN_KEYS = {"bounds", "obstacles", "start", "goal", "robot_radius", "free_links", "targets",
+               "water"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -88,6 +102,8 @@ class MapSpec:
         goal: goal position (x, y) [m].
         robot_radius: radius of the robot's disc [m]; obstacles grow by it.
         free_links: optional given MAKLINK links ((x0, y0), (x1, y1)) [m], or None.
+        targets: points to visit between start and goal, in the file's order [m];
+            empty for a one-goal map.
         water: simple polygons of water [m] (empty: all land); overlaps are merged
             by :func:`water_region`.
     """
@@ -98,6 +114,7 @@ class MapSpec:
     goal: Point2
     robot_radius: float = 0.0
     free_links: tuple[tuple[Point2, Point2], ...] | None = None
+    targets: tuple[Point2, ...] = ()
     water: tuple[tuple[Point2, ...], ...] = ()
 
     def with_changes(self, **changes: Any) -> "MapSpec":
@@ -309,6 +326,7 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
     for k, vertices in enumerate(water):
         if not workspace.covers(Polygon(vertices)):
             raise MapError(f"water[{k}]: lies (partly) outside the bounds {list(bounds)}")
+    targets = _targets(data.get("targets"), start, goal, workspace, bounds)
 
     return MapSpec(
         bounds=bounds,
@@ -317,8 +335,34 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
         goal=goal,
         robot_radius=radius,
         free_links=free_links,
+        targets=targets,
         water=water,
     )
+
+
+def _targets(raw: Any, start: Point2, goal: Point2, workspace: Polygon,
+             bounds: tuple[float, ...]) -> tuple[Point2, ...]:
+    """The ``targets`` field: a list of [x, y] in the bounds, no duplicates, none at S or T."""
+    if raw is None:
+        return ()
+    targets = read_points(raw, "targets", MapError, max_points=MAX_TARGETS)
+    separation = TARGET_SEPARATION * map_size(bounds)
+    for k, p in enumerate(targets):
+        if not workspace.covers(Point(p)):
+            raise MapError(f"targets[{k}]: {list(p)} is outside the bounds {list(bounds)}")
+        for name, q in (("start", start), ("goal", goal)):
+            if math.dist(p, q) < separation:
+                raise MapError(f"targets[{k}]: {list(p)} is the {name}; drop it (the {name} is "
+                               "visited anyway)")
+    if len(targets) > 1:  # duplicates: nearest pairs through a tree, not all n^2 pairs
+        tree = shapely.STRtree(shapely.points(targets))
+        left, right = tree.query(shapely.points(targets), predicate="dwithin",
+                                 distance=separation)
+        pairs = sorted((int(max(i, j)), int(min(i, j))) for i, j in zip(left, right) if i != j)
+        if pairs:
+            k, j = pairs[0]
+            raise MapError(f"targets[{k}]: {list(targets[k])} duplicates targets[{j}]")
+    return tuple(targets)
 
 
 def load_map(path: str | Path) -> MapSpec:
@@ -344,6 +388,8 @@ def to_dict(spec: MapSpec) -> dict[str, Any]:
     }
     if spec.free_links is not None:
         data["free_links"] = [[list(a), list(b)] for a, b in spec.free_links]
+    if spec.targets:
+        data["targets"] = [list(p) for p in spec.targets]
     if spec.water:
         data["water"] = [[list(v) for v in poly] for poly in spec.water]
     return data
@@ -393,7 +439,9 @@ def build_configuration_space(spec: MapSpec) -> ConfigurationSpace:
     obstacles = tuple(p for p in _polygons_of(merged) if p.area > min_area)
     free = shrunk_box.difference(unary_union(obstacles)) if obstacles else shrunk_box
     free = shapely.normalize(free)
-    for name, p in (("start", spec.start), ("goal", spec.goal)):
+    named = [("start", spec.start), ("goal", spec.goal)]
+    named += [(f"targets[{k}]", p) for k, p in enumerate(spec.targets)]
+    for name, p in named:
         pt = Point(p)
         if not shrunk_box.covers(pt):
             raise MapError(

@@ -19,6 +19,10 @@ a map with water the MAKLINK graph is refined at the shoreline
 travel time over it, while ``visibility`` stays the shortest-distance path (the
 baseline), reported with its travel time. ``route`` then numbers the portals of
 the refined graph, not MAKLINK links.
+
+A map with ``targets`` (or a call with ``order``) is a multi-target mission
+(:mod:`planning.mission`): the planner plans its legs and ``order`` (default
+``improved-aco``) orders the targets; the result carries the legs.
 """
 
 from __future__ import annotations
@@ -86,6 +90,12 @@ class PlanResult:
         gammas: the chosen Gamma on each link of the route (MAKLINK planners), else None.
         graph: the MAKLINK graph used (MAKLINK planners; on a map with water the
             terrain graph of :mod:`planning.terrain`), else None.
+        order: a mission's 0-based target indices in visiting order, else None.
+        order_solver: the solver that ordered them, else None.
+        legs: a mission's legs (:class:`planning.mission.Leg`) in visiting order, else None.
+        target_waypoints: index in ``path`` of each target's waypoint, in visiting order
+            (empty without targets).
+        order_history: best-so-far mission cost per iteration of an order colony, else None.
         travel_time_s: planned travel time of the path under the cost model [s]
             (with no water, length / land speed).
         crossings: number of shoreline crossings of the path.
@@ -103,8 +113,21 @@ class PlanResult:
     best_iteration: int | None = None
     gammas: list[float] | None = None
     graph: MaklinkGraph | None = None
+    order: list[int] | None = None
+    order_solver: str | None = None
+    legs: list | None = None
+    target_waypoints: list[int] = dataclasses.field(default_factory=list)
+    order_history: list[float] | None = None
+
     travel_time_s: float = float("nan")
     crossings: int = 0
+
+    @property
+    def target_flags(self) -> np.ndarray:
+        """One bool per waypoint of ``path``: True where it is a target of the mission."""
+        flags = np.zeros(len(self.path), dtype=bool)
+        flags[list(self.target_waypoints)] = True
+        return flags
 
     def to_json(self) -> dict[str, Any]:
         """The JSON object of ``scripts/plan.py --json``."""
@@ -120,6 +143,17 @@ class PlanResult:
         if self.history is not None:
             data["history"] = list(self.history)
             data["best_iteration"] = self.best_iteration
+        if self.legs is not None:
+            from planning.mission import node_name
+
+            n = len(self.order or [])
+            data["order_solver"] = self.order_solver
+            data["order"] = list(self.order or [])
+            data["legs"] = [{"from": node_name(leg.origin, n), "to": node_name(leg.destination, n),
+                             "length": leg.length, "path": [[float(x), float(y)] for x, y in leg.path],
+                             "route": list(leg.route)} for leg in self.legs]
+            if self.order_history is not None:
+                data["order_history"] = list(self.order_history)
         return data
 
 
@@ -136,21 +170,27 @@ def plan(
     seed: int = 0,
     aco_options: dict[str, Any] | None = None,
     cost: TravelCost | None = None,
+    order: str | None = None,
+    tour_options: dict[str, Any] | None = None,
 ) -> PlanResult:
-    """Plan a collision-free path on a map.
+    """Plan a collision-free path on a map, or a mission when it has targets.
 
     Args:
         spec: the map.
-        planner: one of :func:`planner_names`.
+        planner: one of :func:`planner_names` (for a mission: the leg planner).
         seed: seeds the ant colonies (ignored by deterministic planners).
         aco_options: overrides of :class:`planning.aco.AcoParameters` fields (for a
             registered planner such as ``gcs``: its own options).
         cost: the cost model (built for this map); default the map's water with
             the default robot's speeds (:class:`planning.cost.RobotSpeeds`).
+        order: the order solver of a mission (:data:`planning.tour.ORDER_SOLVERS`);
+            default ``improved-aco`` when the map has targets. Given without targets,
+            the plan is a mission of one leg.
+        tour_options: overrides of :class:`planning.tour.TourParameters` (order colonies).
 
     Raises:
         PlanningError: on an unknown planner or bad options.
-        NoPathError: when no path reaches the goal.
+        NoPathError: when no path reaches the goal (or a target).
     """
     if planner not in planner_names():
         raise PlanningError(f"planner: unknown planner {planner!r}; "
@@ -158,7 +198,12 @@ def plan(
     t0 = time.perf_counter()
     if cost is None:
         cost = TravelCost.for_map(spec)
-    result = _plan(spec, planner, seed, aco_options, cost, t0)
+    if spec.targets or order is not None:
+        # The legs are planned by length for now; the travel time is reported.
+        result = plan_mission_result(spec, planner, order=order or "improved-aco", seed=seed,
+                                     aco_options=aco_options, tour_options=tour_options)
+    else:
+        result = _plan(spec, planner, seed, aco_options, cost, t0)
     result.travel_time_s = float(cost.path_time(result.path))
     result.crossings = int(cost.crossings(result.path))
     return result
@@ -222,4 +267,29 @@ def _plan(spec, planner, seed, aco_options, cost: TravelCost, t0: float) -> Plan
         best_iteration=result.best_iteration,
         gammas=result.gammas,
         graph=graph,
+    )
+
+
+def plan_mission_result(spec: MapSpec, planner: str, *, order: str, seed: int = 0,
+                        aco_options: dict[str, Any] | None = None,
+                        tour_options: dict[str, Any] | None = None) -> PlanResult:
+    """A mission (:func:`planning.mission.plan_mission`) as a :class:`PlanResult`."""
+    from planning.mission import plan_mission
+
+    options = aco_options if planner not in ("dijkstra", "visibility") else None
+    mission = plan_mission(spec, planner, order=order, seed=seed, aco_options=options,
+                           tour_options=tour_options)
+    route = [k for leg in mission.legs for k in leg.route]
+    return PlanResult(
+        planner,
+        mission.path,
+        mission.length,
+        route,
+        mission.time_s,
+        graph=mission.graph,
+        order=list(mission.tour.order),
+        order_solver=mission.tour.solver,
+        legs=mission.legs,
+        target_waypoints=list(mission.target_waypoints),
+        order_history=mission.tour.history,
     )

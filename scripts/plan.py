@@ -1,6 +1,7 @@
 """Plan a path on a map file.
 
     python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
+        [--order {given,nearest,aco,improved-aco,exact}]
         [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png|.pdf|.svg]
         [--land-speed M_PER_S] [--water-speed M_PER_S] [--crossing-time S]
 
@@ -8,7 +9,11 @@
 time_s, travel_time_s, crossings, and for ant colonies history and
 best_iteration). On a map with ``water`` every planner but ``visibility``
 minimises the travel time with the given speeds and crossing time (defaults: the
-default robot's, see planning/cost.py). Bad input exits 2 with one line on stderr.
+default robot's, see planning/cost.py). A map with ``targets``
+is a mission: ``--planner`` plans its legs, ``--order`` (default improved-aco)
+orders the targets, and the JSON adds order_solver, ``order`` (0-based indices
+into ``targets`` in visiting order) and ``legs`` (from, to, length, path, route).
+Bad input exits 2 with one line on stderr.
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ from planning.cost import (
 )
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
+from planning.tour import ORDER_SOLVERS
 
 PLOT_FORMATS = ("png", "pdf", "svg")
 
@@ -53,6 +59,9 @@ def main(argv=None) -> int:
     parser.add_argument("--iterations", type=positive_int,
                         help=f"ant colony iterations NC (1..{MAX_ITERATIONS})")
     parser.add_argument("--ants", type=positive_int, help=f"number of ants m (1..{MAX_ANTS})")
+    parser.add_argument("--order", choices=ORDER_SOLVERS, metavar="SOLVER",
+                        help="order of a mission's targets, one of: " + ", ".join(ORDER_SOLVERS)
+                        + " (default improved-aco; without targets: a mission of one leg)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--plot", help="write a figure of map, links, graph and path "
                         "(.png, .pdf or .svg)")
@@ -78,7 +87,7 @@ def main(argv=None) -> int:
     if args.ants is not None:
         options["ants"] = args.ants
     speeds = RobotSpeeds(args.land_speed, args.water_speed, args.crossing_time)
-    result = plan(spec, args.planner, seed=args.seed, aco_options=options,
+    result = plan(spec, args.planner, seed=args.seed, aco_options=options, order=args.order,
                   cost=TravelCost.for_map(spec, speeds))
 
     if plot:
@@ -89,7 +98,10 @@ def main(argv=None) -> int:
         title = f"{args.planner}: {result.length:.4f} m"
         if spec.water:
             title += f", {result.travel_time_s:.1f} s, {result.crossings} crossing(s)"
-        figure = plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title)
+        if result.legs is not None:
+            title = f"{args.planner} legs, {result.order_solver} order: {result.length:.4f} m"
+        figure = plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title,
+                             order=result.order)
         try:
             save_figure(figure, plot)
         except OSError as e:
@@ -103,6 +115,10 @@ def main(argv=None) -> int:
         print(f"travel time {result.travel_time_s:.2f} s ({result.crossings} shoreline crossings)")
         print(f"waypoints   {len(result.path)}")
         print(f"route       {route}")
+        if result.legs is not None:
+            visits = " -> ".join(["S", *(f"t{k}" for k in result.order), "T"])
+            print(f"order       {visits} ({result.order_solver}, targets 0-based)")
+            print(f"legs        {len(result.legs)}")
         print(f"time        {1000 * result.time_s:.1f} ms")
         if result.history is not None:
             print(f"iterations  {len(result.history)} (best first found at {result.best_iteration})")
