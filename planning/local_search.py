@@ -29,7 +29,9 @@ Decisions, recorded here and in the README:
 - For the uniform cost the polish (the funnel) is exact, so its result does not
   depend on the walk it starts from; in ``iteration`` mode it is computed once
   per run and reused every iteration. With a cost that needs the descent, each
-  iteration's walk is polished from where it is.
+  iteration's walk is polished from where it is by :data:`ITERATION_SWEEPS`
+  sweeps, and the final walk by the full descent, from both the midpoints and the
+  colony's walk (the better is kept).
 - The result is never longer than the colony's grid walk (the better of the two
   is kept; with the exact funnel the polished walk always wins).
 - ``routes`` > 1 needs a local search: the routes are compared by polished length.
@@ -45,11 +47,17 @@ import numpy as np
 from planning.aco import AcoParameters, AcoResult, optimise_route
 from planning.graph_search import dijkstra, k_shortest_paths, path_weight
 from planning.maklink import MaklinkGraph
-from planning.polish import Polished, crossed_route, polish
+from planning.polish import Polished, crossed_route, polish, walk_cost
 
 #: How many ants' deposit the polished walk of an iteration adds (``iteration`` mode).
 #: Ours: one ant's, the weight of an elitist ant in Dorigo's elitist ant system with e = 1.
 ELITE_WEIGHT = 1.0
+#: Sweeps of the descent per iteration in ``iteration`` mode when the polish is not the
+#: exact funnel (the final walk gets the full descent).
+ITERATION_SWEEPS = 1
+#: Sweeps of the descent that rank the candidate routes when the polish is not the funnel
+#: (the chosen route's final walk gets the full descent).
+CANDIDATE_SWEEPS = 10
 
 
 @dataclasses.dataclass
@@ -149,7 +157,8 @@ def candidate_routes(graph: MaklinkGraph, k: int, cost: Any = None) -> list[Rout
         order, weight = dijkstra(graph.adjacency, graph.start_node, graph.goal_node)
         route = order[1:-1]
         links = [graph.links[j] for j in route]
-        return [RouteCandidate(route, weight, polish(links, start, goal, cost), "dijkstra")]
+        return [RouteCandidate(route, weight, polish(links, start, goal, cost,
+                                                     max_sweeps=CANDIDATE_SWEEPS), "dijkstra")]
     routes = [(order[1:-1], weight, "yen") for order, weight in
               k_shortest_paths(graph.adjacency, graph.start_node, graph.goal_node, k)]
     fine = fine_route(graph)
@@ -162,7 +171,8 @@ def candidate_routes(graph: MaklinkGraph, k: int, cost: Any = None) -> list[Rout
         if crossed not in kept:
             kept[crossed] = RouteCandidate(
                 list(crossed), weight,
-                polish([graph.links[j] for j in crossed], start, goal, cost), source)
+                polish([graph.links[j] for j in crossed], start, goal, cost,
+                       max_sweeps=CANDIDATE_SWEEPS), source)
     return sorted(kept.values(), key=lambda c: (c.polished.length, c.graph_length))
 
 
@@ -200,16 +210,27 @@ def optimise_with_local_search(
             def elite(_gammas):  # exact: the same optimum from every walk
                 return fixed
         else:
-            def elite(gammas):
-                p = polish(links, start, goal, cost, gammas)
-                return list(p.gammas), p.length
+            # The colony counts a cost model's times as land-equivalent lengths [m].
+            to_colony = getattr(cost, "equivalent_length", lambda x: x)
+
+            memo: dict[tuple[float, ...], tuple[list[float], float]] = {}
+
+            def elite(gammas):  # a few sweeps per iteration; the full descent at the end
+                key = tuple(gammas)
+                if key not in memo:  # a converged colony repeats its best walk
+                    p = polish(links, start, goal, cost, gammas, max_sweeps=ITERATION_SWEEPS)
+                    memo[key] = (list(p.gammas), float(to_colony(p.length)))
+                return memo[key]
 
     colony = optimise_route(graph, route, parameters, improved=improved, seed=seed, elite=elite,
-                            elite_weight=ELITE_WEIGHT)
-    final = best.polished if (exact and best.polished.method == "funnel") else polish(
-        links, start, goal, cost, colony.gammas)
-    grid_cost = colony.length if cost is None else float(sum(
-        cost.segment_cost(colony.path[j], colony.path[j + 1]) for j in range(len(colony.path) - 1)))
+                            elite_weight=ELITE_WEIGHT, cost=cost)
+    final = best.polished
+    if not (exact and best.polished.method == "funnel"):
+        # Descent: polish the colony's walk too, and keep the better of the two.
+        from_colony = polish(links, start, goal, cost, colony.gammas)
+        if from_colony.length < final.length:
+            final = from_colony
+    grid_cost = colony.length if cost is None else walk_cost(cost, colony.path)
     if final.length <= grid_cost:
         path, length, gammas, method = final.path, final.length, list(final.gammas), final.method
     else:

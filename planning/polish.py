@@ -28,7 +28,10 @@ One entry point, :func:`polish`, with two exact-or-descending methods behind it:
   search from the walk it starts at.
 
 A cost is any object with ``segment_cost(a, b) -> float`` (the cost of the
-straight segment a -> b; ``planning/cost.py`` is the intended provider). With
+straight segment a -> b), and optionally ``segment_times(A, B)`` (vectorised
+over K x 2 arrays, used for the line searches), ``path_cost(path)`` (a walk's
+cost, default the sum of its segments) and ``uniform`` (True: a multiple of the
+length, so the funnel applies): :class:`planning.cost.TravelCost` is one. With
 ``cost=None`` the cost is length [m].
 """
 
@@ -258,33 +261,57 @@ def _line_search_euclidean(p0: np.ndarray, e: np.ndarray, a: np.ndarray, b: np.n
     return np.clip(g_new, 0.0, 1.0)
 
 
-def _line_search_cost(segment_cost: Callable, p0: np.ndarray, e: np.ndarray, a: np.ndarray,
-                      b: np.ndarray, g: float, iterations: int = 80) -> float:
-    """Golden-section minimiser over Gamma in [0, 1] of cost(a, P) + cost(P, b)."""
+def _segment_costs(cost: Any, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cost of each segment a[k] -> b[k]: the cost's vectorised ``segment_times`` when it
+    has one (the moving time; crossing time is a constant of a route's shoreline
+    portals), else ``segment_cost`` segment by segment."""
+    if hasattr(cost, "segment_times"):
+        return np.asarray(cost.segment_times(a, b), dtype=float)
+    return np.array([cost.segment_cost(x, y) for x, y in zip(a, b)], dtype=float)
 
-    def f(t: float) -> float:
-        p = p0 + t * e
-        return segment_cost(a, p) + segment_cost(p, b)
 
-    lo, hi = 0.0, 1.0
+def walk_cost(cost: Any, path: np.ndarray) -> float:
+    """A walk's cost: its length for ``cost`` None, else ``cost.path_cost(path)`` when the
+    cost has it, else the sum of its segments."""
+    if cost is None:
+        return walk_length(path)
+    if hasattr(cost, "path_cost"):
+        return float(cost.path_cost(path))
+    return float(sum(cost.segment_cost(path[k], path[k + 1]) for k in range(len(path) - 1)))
+
+
+def _line_search_cost(cost: Any, p0: np.ndarray, e: np.ndarray, a: np.ndarray, b: np.ndarray,
+                      g: np.ndarray, iterations: int = 40) -> np.ndarray:
+    """Golden-section minimisers over Gamma in [0, 1] of cost(a, P) + cost(P, b), rows at once.
+
+    A row keeps its Gamma when neither the search nor an end of the link improves on it.
+    """
+
+    def f(t: np.ndarray) -> np.ndarray:
+        p = p0 + t[:, None] * e
+        return _segment_costs(cost, a, p) + _segment_costs(cost, p, b)
+
+    lo, hi = np.zeros(len(g)), np.ones(len(g))
     x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
     f1, f2 = f(x1), f(x2)
     for _ in range(iterations):
-        if f1 <= f2:
-            hi, x2, f2 = x2, x1, f1
-            x1 = hi - _GOLDEN * (hi - lo)
-            f1 = f(x1)
-        else:
-            lo, x1, f1 = x1, x2, f2
-            x2 = lo + _GOLDEN * (hi - lo)
-            f2 = f(x2)
-    best = 0.5 * (lo + hi)
-    # Keep the current point when the search did not improve on it (flat or non-convex).
-    return best if f(best) <= f(g) else g
+        left = f1 <= f2  # the minimum lies in [lo, x2]
+        hi = np.where(left, x2, hi)
+        lo = np.where(left, lo, x1)
+        x1_new = np.where(left, hi - _GOLDEN * (hi - lo), x2)
+        x2_new = np.where(left, x1, lo + _GOLDEN * (hi - lo))
+        x1, x2 = x1_new, x2_new
+        fx = f(np.where(left, x1, x2))
+        f1, f2 = np.where(left, fx, f2), np.where(left, f1, fx)
+    # The best of the search's midpoint, the two ends of the link (a bend at an
+    # obstacle corner is common) and the current Gamma.
+    options = [0.5 * (lo + hi), np.zeros(len(g)), np.ones(len(g)), g]
+    values = np.stack([f(t) for t in options])
+    return np.stack(options)[np.argmin(values, axis=0), np.arange(len(g))]
 
 
 def descent(links: Sequence[Any], start, goal, cost: Any = None, gammas=None,
-            tolerance: float = 1e-13, max_sweeps: int = 20000) -> Polished:
+            tolerance: float = 1e-13, max_sweeps: int | None = None) -> Polished:
     """Convex coordinate descent over the Gamma of each link, from ``gammas`` (default 0.5).
 
     Args:
@@ -293,8 +320,12 @@ def descent(links: Sequence[Any], start, goal, cost: Any = None, gammas=None,
         cost: None (length) or an object with ``segment_cost(a, b)``.
         gammas: the starting walk (e.g. the colony's best), one Gamma per link.
         tolerance: stop when a sweep lowers the cost by less than this (relative).
-        max_sweeps: at most this many sweeps (even links, then odd links).
+        max_sweeps: at most this many sweeps (even links, then odd links); default
+            20000 for length, 50 for a given cost (each of its sweeps costs about
+            90 evaluations of the cost per link).
     """
+    if max_sweeps is None:
+        max_sweeps = 20000 if cost is None else 50
     p0, p1 = link_arrays(links)
     start, goal = np.asarray(start, float), np.asarray(goal, float)
     d = len(p0)
@@ -308,9 +339,7 @@ def descent(links: Sequence[Any], start, goal, cost: Any = None, gammas=None,
 
     def total(gs: np.ndarray) -> float:
         path = path_of(gs)
-        if cost is None:
-            return walk_length(path)
-        return float(sum(cost.segment_cost(path[k], path[k + 1]) for k in range(len(path) - 1)))
+        return walk_length(path) if cost is None else walk_cost(cost, path)
 
     best = total(g)
     halves = [np.arange(0, d, 2), np.arange(1, d, 2)]
@@ -323,8 +352,7 @@ def descent(links: Sequence[Any], start, goal, cost: Any = None, gammas=None,
             if cost is None:
                 g[idx] = _line_search_euclidean(p0[idx], e[idx], a, b, g[idx])
             else:
-                for j, i in enumerate(idx):
-                    g[i] = _line_search_cost(cost.segment_cost, p0[i], e[i], a[j], b[j], g[i])
+                g[idx] = _line_search_cost(cost, p0[idx], e[idx], a, b, g[idx])
         value = total(g)
         if best - value <= tolerance * max(1.0, abs(best)):
             best = min(best, value)
@@ -333,7 +361,8 @@ def descent(links: Sequence[Any], start, goal, cost: Any = None, gammas=None,
     return Polished(g, path_of(g), best, "descent")
 
 
-def polish(links: Sequence[Any], start, goal, cost: Any = None, gammas=None) -> Polished:
+def polish(links: Sequence[Any], start, goal, cost: Any = None, gammas=None,
+           max_sweeps: int | None = None) -> Polished:
     """The best walk S -> P_1 -> ... -> P_d -> T with P_i on link i, under ``cost``.
 
     Uniform cost (``cost`` None, or a cost whose ``uniform`` attribute is true):
@@ -345,16 +374,16 @@ def polish(links: Sequence[Any], start, goal, cost: Any = None, gammas=None) -> 
         start, goal: S and T [m].
         cost: None for length, or an object with ``segment_cost(a, b)``.
         gammas: the walk to start the descent from (one Gamma per link), default midpoints.
+        max_sweeps: a cap on the descent's sweeps (default: see :func:`descent`).
     """
     uniform = cost is None or bool(getattr(cost, "uniform", False))
     if uniform:
         result = funnel(links, start, goal)
         if result is not None:
             if cost is not None:
-                result.length = float(sum(cost.segment_cost(result.path[k], result.path[k + 1])
-                                          for k in range(len(result.path) - 1)))
+                result.length = walk_cost(cost, result.path)
             return result
-    return descent(links, start, goal, cost, gammas)
+    return descent(links, start, goal, cost, gammas, max_sweeps=max_sweeps)
 
 
 def nearest_indices(gammas: Sequence[float], counts: Sequence[int]) -> list[int]:

@@ -134,3 +134,26 @@ def test_mission_legs_are_polished(experiment_map):
     assert exact.length - 1e-9 <= polished.length <= plain.length + 1e-12
     for leg in polished.legs:  # each leg is the polished walk of its route
         assert leg.length <= [p for p in plain.legs if p.origin == leg.origin][0].length + 1e-12
+
+
+def test_local_search_on_a_water_map_reaches_snells_optimum():
+    # One straight shoreline y = 1 (land below, water above), no obstacles: the fastest
+    # path bends by Snell's law, known in closed form (T* from test_amphibious_planning).
+    from planning.cost import RobotSpeeds, TravelCost
+    from planning.maps import parse_map
+
+    speeds = RobotSpeeds(land_speed=0.08, water_speed=0.10, crossing_time=3.0)
+    start, cross = np.array([0.3, 0.2]), np.array([0.77, 1.0])
+    d1 = float(np.hypot(*(cross - start)))
+    sin2 = (cross[0] - start[0]) / d1 * speeds.water_speed / speeds.land_speed
+    goal = cross + 0.8 * np.array([sin2, math.sqrt(1 - sin2**2)])
+    spec = parse_map({"bounds": [0, 0, 2, 2], "obstacles": [], "start": start.tolist(),
+                      "goal": goal.tolist(), "water": [[[0, 1], [2, 1], [2, 2], [0, 2]]]})
+    best = d1 / speeds.land_speed + 0.8 / speeds.water_speed + speeds.crossing_time
+    cost = TravelCost.for_map(spec, speeds)
+    plain = plan(spec, "improved-aco", seed=0, cost=cost, aco_options={"iterations": 20})
+    polished = plan(spec, "improved-aco", seed=0, cost=cost,
+                    aco_options={"iterations": 20, "local_search": "best"})
+    assert polished.travel_time_s <= plain.travel_time_s + 1e-9
+    assert polished.travel_time_s == pytest.approx(best, rel=1e-5)
+    assert polished.crossings == 1

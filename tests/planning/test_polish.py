@@ -125,3 +125,24 @@ def test_funnel_equals_the_descent_optimum_on_random_routes():
         assert f.length == pytest.approx(np.sum(np.linalg.norm(np.diff(f.path, axis=0), axis=1)))
         count += 1
     assert count == 12
+
+
+def test_travel_time_polish_obeys_snells_law():
+    from shapely.geometry import box
+
+    from planning.cost import RobotSpeeds, TravelCost
+
+    # Land for x < 1, water beyond; the walk crosses the shoreline portal x = 1.
+    cost = TravelCost(box(1.0, -3.0, 3.0, 3.0), RobotSpeeds(land_speed=0.08, water_speed=0.2,
+                                                             crossing_time=3.0))
+    start, goal = (0.0, 0.0), (2.0, 1.5)
+    p = polish([((1.0, -2.0), (1.0, 2.0))], start, goal, cost=cost)
+    assert p.method == "descent"
+    x, y = p.path[1]
+    sin_land = y / math.hypot(1.0, y)  # angles from the shoreline's normal
+    sin_water = (1.5 - y) / math.hypot(1.0, 1.5 - y)
+    assert sin_land / 0.08 == pytest.approx(sin_water / 0.2, rel=1e-6)
+    # Its cost is the travel time with one crossing, worked out from the bend point (to
+    # 1e-6 relative: the model moves the 1e-6 m shoreline band at the faster speed).
+    assert p.length == pytest.approx(math.hypot(1.0, y) / 0.08 + math.hypot(1.0, 1.5 - y) / 0.2
+                                     + 3.0, rel=1e-6)
