@@ -33,7 +33,7 @@ import numpy as np
 import yaml
 
 from diagrams.scenario import ScenarioError, load_scenario
-from planning.io import read_text
+from planning.io import load_yaml, read_text
 
 METRICS = (
     ("time_to_goal_s", "time to goal [s]"),
@@ -97,7 +97,7 @@ def load_sweep(path: str | Path) -> Sweep:
     """
     path = Path(path)
     try:
-        data = yaml.safe_load(read_text(path, "sweep file", SweepError))
+        data = load_yaml(read_text(path, "sweep file", SweepError))
     except yaml.YAMLError as e:
         raise SweepError(f"sweep file {path}: not valid YAML ({' '.join(str(e).split())})") \
             from None
@@ -109,6 +109,8 @@ def load_sweep(path: str | Path) -> Sweep:
     if not isinstance(data.get("base"), str):
         raise SweepError("base: expected the path of a scenario file")
     base = (path.parent / data["base"]).resolve()
+    if not base.is_file():
+        raise SweepError(f"base: scenario file not found: {base}")
     seeds = data.get("seeds", 1)
     if isinstance(seeds, bool) or not (isinstance(seeds, int) or (
             isinstance(seeds, list) and all(isinstance(s, int) and s >= 0 for s in seeds))):
@@ -130,7 +132,8 @@ def load_sweep(path: str | Path) -> Sweep:
     for values in itertools.product(*axes.values()):
         point = dict(zip(axes, values))
         try:
-            load_scenario(base, yaml.safe_dump(_deep_merge(overrides, _nested(point))))
+            load_scenario(base, yaml.safe_dump(_deep_merge(overrides, _nested(point))),
+                          overrides_source="sweep overrides and axes")
         except ScenarioError as e:
             raise SweepError(f"axes {point}: {e}") from None
     return sweep

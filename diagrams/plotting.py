@@ -54,11 +54,13 @@ def new_map_axes(spec: MapSpec, size: float = 4.2):
 
 
 def draw_map(ax, spec: MapSpec, cspace: ConfigurationSpace | None = None) -> None:
-    """Obstacles (grey), inflated obstacles (outline), start S and goal T."""
-    if cspace is not None and spec.robot_radius > 0:
+    """Obstacles (grey), inflated obstacles and shrunk walls of ``cspace`` (dashed), S and T."""
+    if cspace is not None and cspace.map.robot_radius > 0:
         for poly in cspace.obstacles:
             x, y = poly.exterior.xy
             ax.fill(x, y, facecolor="0.9", edgecolor="0.55", linewidth=0.6, linestyle="--")
+        x0, y0, x1, y1 = cspace.bounds
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.55", lw=0.6, ls="--")
     for vertices in spec.obstacles:
         x, y = Polygon(vertices).exterior.xy
         ax.fill(x, y, facecolor="0.55", edgecolor="0.2", linewidth=0.8)
@@ -150,34 +152,93 @@ def plan_figure(spec: MapSpec, graph: MaklinkGraph | None, cspace: Configuration
 
 
 def trajectory_figure(spec: MapSpec, waypoints: np.ndarray, trajectory: np.ndarray,
-                      title: str = ""):
+                      title: str = "", *, note: str = "", sensor: str = "",
+                      occlusion_zones: Sequence = (), planning_space: ConfigurationSpace | None = None,
+                      hull_radius: float | None = None, instants: int = 5):
     """The map, the planned path, the driven trajectory and the valid measured points.
 
     Args:
-        spec: the map.
+        spec: the map (obstacles and walls judged for clearance).
         waypoints: planned N x 2 path [m].
         trajectory: rows (t, x, y, psi, u, v, r, x_meas, y_meas, psi_meas, valid, ...).
-        title: drawn small above the axes.
+        title: a short title.
+        note: the numbers, in a text box beside the axes (a run's summary).
+        sensor: the sensor kind, named in the legend.
+        occlusion_zones: polygons [m] where the tracker cannot see (hatched).
+        planning_space: the configuration space the planner used (its inflated
+            obstacles are drawn dashed), or None.
+        hull_radius: the hull radius [m]: the robot's disc is drawn at ``instants``
+            evenly spaced times, labelled with the time [s]; None for none.
     """
     fig, ax = new_map_axes(spec, size=4.6)
-    draw_map(ax, spec)
+    draw_map(ax, spec, planning_space)
+    if planning_space is not None and planning_space.map.robot_radius > 0:
+        ax.fill([], [], facecolor="0.9", edgecolor="0.55", linestyle="--", lw=0.6,
+                label=f"planning map (+{planning_space.map.robot_radius:.2f} m)")
+    for k, zone in enumerate(occlusion_zones):
+        x, y = Polygon(zone).exterior.xy
+        ax.fill(x, y, facecolor="none", edgecolor="tab:red", hatch="////", lw=0.6,
+                label="occlusion zone" if k == 0 else None, zorder=2)
     waypoints = np.asarray(waypoints)
     ax.plot(waypoints[:, 0], waypoints[:, 1], "--", color="tab:orange", lw=1.2,
             marker="o", markersize=3, label="planned path")
     valid = trajectory[:, 10] > 0.5
     step = max(1, int(valid.sum() // 300))
     ax.plot(trajectory[valid, 7][::step], trajectory[valid, 8][::step], ".", color="tab:green",
-            markersize=2, label="measured (NDI)")
+            markersize=2, label=f"measured ({sensor})" if sensor else "measured")
     ax.plot(trajectory[:, 1], trajectory[:, 2], "-", color="tab:blue", lw=1.2,
             label="true trajectory")
-    if spec.robot_radius > 0:
-        for k in np.linspace(0, len(trajectory) - 1, 12).astype(int):
-            ax.add_patch(matplotlib.patches.Circle(trajectory[k, 1:3], spec.robot_radius,
-                                                   fill=False, color="tab:blue", lw=0.4,
-                                                   alpha=0.6))
+    if hull_radius is not None and hull_radius > 0 and len(trajectory):
+        for n, k in enumerate(np.linspace(0, len(trajectory) - 1, instants).astype(int)):
+            ax.add_patch(matplotlib.patches.Circle(
+                trajectory[k, 1:3], hull_radius, fill=False, color="tab:blue", lw=0.6,
+                alpha=0.7, label=f"hull disc (r = {hull_radius:.2f} m)" if n == 0 else None))
+            ax.annotate(f"{trajectory[k, 0]:.0f} s", (trajectory[k, 1],
+                        trajectory[k, 2] + hull_radius), fontsize=6, color="tab:blue",
+                        ha="center", va="bottom")
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    if note:
+        ax.text(1.02, 0.0, note, transform=ax.transAxes, fontsize=7, va="bottom", ha="left",
+                family="monospace",
+                bbox=dict(boxstyle="round", facecolor="white", edgecolor="0.7"))
     if title:
-        ax.set_title(title, fontsize=6, wrap=True)
+        ax.set_title(title)
+    return fig
+
+
+def timeseries_figure(trajectory: np.ndarray, cross_track: np.ndarray, title: str = ""):
+    """Cross-track error, speed, the four jet thrusts and measurement validity against time.
+
+    Args:
+        trajectory: rows (t, x, y, psi, u, v, r, x_meas, y_meas, psi_meas, valid,
+            jet_1..jet_4) in s, m, rad, m/s, rad/s, N.
+        cross_track: distance [m] of each row's true position from the planned path.
+        title: a short title.
+    """
+    t = trajectory[:, 0]
+    fig, axes = plt.subplots(4, 1, figsize=(6.0, 6.4), sharex=True,
+                             gridspec_kw={"height_ratios": [1, 1, 1.3, 0.5]})
+    axes[0].plot(t, 1000 * np.asarray(cross_track), color="tab:blue", lw=1)
+    axes[0].set_ylabel("cross-track\nerror [mm]")
+    axes[1].plot(t, np.hypot(trajectory[:, 4], trajectory[:, 5]), color="tab:blue", lw=1)
+    axes[1].set_ylabel("speed [m/s]")
+    for j in range(4):
+        axes[2].plot(t, trajectory[:, 11 + j], lw=0.8, label=f"jet {j + 1}")
+    axes[2].set_ylabel("jet thrust\ncommand [N]")
+    axes[2].legend(ncol=4, loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=7,
+                   frameon=False, borderaxespad=0.1)
+    axes[3].fill_between(t, trajectory[:, 10], step="post", color="tab:green", alpha=0.5,
+                         linewidth=0)
+    axes[3].set_ylim(-0.1, 1.1)
+    axes[3].set_yticks([0, 1], ["lost", "valid"])
+    axes[3].set_ylabel("measurement")
+    axes[3].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    if title:
+        axes[0].set_title(title)
+    fig.align_ylabels(axes)
+    fig.tight_layout()
     return fig
 
 

@@ -38,8 +38,10 @@ from pydrake.systems.analysis import SimulatorConfig
 from diagrams.errors import ScenarioError
 from diagrams.registry import check_kind
 from planning.aco import AcoParameters
-from planning.io import read_text
-from planning.maps import MapSpec, load_map, parse_map
+from planning.errors import MapError
+from planning.io import load_yaml, read_text
+from planning.maklink import build_maklink_graph
+from planning.maps import MapSpec, build_configuration_space, load_map, parse_map
 from systems.allocation import JetParameters
 from systems.guidance import ControllerParameters
 from systems.hydrodynamics import SphereParameters
@@ -70,7 +72,7 @@ class MapSection:
 @dataclasses.dataclass
 class PlannerSection:
     kind: str = "improved-aco"  # a planner name (see planning.planners.planner_names())
-    safety_margin: float = 0.0  # extra inflation for planning only [m]
+    safety_margin: float = 0.03  # extra inflation for planning only [m]; room for tracking errors
     aco: AcoParameters = dataclasses.field(default_factory=AcoParameters)  # ant colonies
 
 
@@ -120,13 +122,30 @@ class Scenario:
     current: CurrentParameters = dataclasses.field(default_factory=CurrentParameters)
 
 
+SEED_LIMIT = 2**32  # random_seed is in [0, 2^32): Drake's RandomGenerator takes a 32-bit seed
+
+
 def _revalidate(obj: Any, where: str) -> Any:
-    """Re-run a parameter dataclass's checks; prefix the field path on errors."""
+    """Re-run a parameter dataclass's checks; name the full dotted field on errors.
+
+    The dataclasses name their fields with their own prefix ("plant.mass",
+    "jets.max_thrust"); the message is rewritten to the scenario path
+    (``where.field``: "plant.sphere.mass", "plant.jets.max_thrust").
+    """
     try:
         return dataclasses.replace(obj)
     except ValueError as e:
         message = str(e)
-        raise ScenarioError(message if message.startswith(where) else f"{where}.{message}") from None
+        head, sep, rest = message.partition(": ")
+        field = head.split(".")[-1].split("[")[0]
+        names = {f.name for f in dataclasses.fields(obj)}
+        if sep and field in names:
+            message = f"{where}.{head[head.index(field):]}: {rest}"
+        elif sep and head.split(".")[0] in (where.split(".")[0], where.split(".")[-1]):
+            message = f"{where}: {rest}"
+        elif not message.startswith(where):
+            message = f"{where}: {message}"
+        raise ScenarioError(message) from None
 
 
 def validate(scenario: Scenario) -> Scenario:
@@ -144,8 +163,10 @@ def validate(scenario: Scenario) -> Scenario:
         value = getattr(s, name)
         if not math.isfinite(value) or value <= 0:
             raise ScenarioError(f"{name}: must be > 0, got {value}")
-    if s.random_seed < 0:
-        raise ScenarioError(f"random_seed: must be >= 0, got {s.random_seed}")
+    if (isinstance(s.random_seed, bool) or not isinstance(s.random_seed, int)
+            or not 0 <= s.random_seed < SEED_LIMIT):
+        raise ScenarioError(f"random_seed: must be a whole number in [0, 2^32), "
+                            f"got {s.random_seed!r}")
     if not math.isfinite(s.planner.safety_margin) or s.planner.safety_margin < 0:
         raise ScenarioError(f"planner.safety_margin: must be >= 0, got {s.planner.safety_margin}")
     c = s.simulator_config
@@ -160,21 +181,48 @@ def validate(scenario: Scenario) -> Scenario:
         raise ScenarioError(f"simulator_config.target_realtime_rate: must be >= 0, "
                             f"got {c.target_realtime_rate}")
     s.planner.aco = _revalidate(s.planner.aco, "planner.aco")
-    s.plant.sphere = _revalidate(s.plant.sphere, "plant")
-    s.plant.jets = _revalidate(s.plant.jets, "plant")
-    s.plant.land = _revalidate(s.plant.land, "plant")
-    s.sensor.ndi = _revalidate(s.sensor.ndi, "sensor")
-    s.controller.los = _revalidate(s.controller.los, "controller")
+    s.plant.sphere = _revalidate(s.plant.sphere, "plant.sphere")
+    s.plant.jets = _revalidate(s.plant.jets, "plant.jets")
+    s.plant.land = _revalidate(s.plant.land, "plant.land")
+    s.sensor.ndi = _revalidate(s.sensor.ndi, "sensor.ndi")
+    s.controller.los = _revalidate(s.controller.los, "controller.los")
     s.current = _revalidate(s.current, "current")
+    if s.current.kind in ("constant", "sinusoidal") and s.current.speed is None:
+        raise ScenarioError(f"current.speed: required for current.kind {s.current.kind!r} "
+                            "(mean speed [m/s]; use current.kind: none for still water)")
+    _check_map_section(s.map)
     h = s.plant.initial_heading_deg
     if h is not None and not math.isfinite(h):
         raise ScenarioError(f"plant.initial_heading_deg: must be finite, got {h}")
     return s
 
 
+_INLINE_MAP_FIELDS = ("bounds", "obstacles", "start", "goal", "free_links")
+
+
+def _check_map_section(m: MapSection) -> None:
+    """A map is a file or inline fields, not both (a file's fields would silently win)."""
+    if m.file:
+        given = [f for f in _INLINE_MAP_FIELDS if getattr(m, f)]
+        if given:
+            raise ScenarioError(
+                f"map.{given[0]}: map.file {m.file!r} is given, so the inline map fields "
+                f"({', '.join(given)}) would be ignored; give either map.file or the inline "
+                "fields bounds, obstacles, start, goal (map.robot_radius and "
+                "map.ignore_free_links apply to both)")
+    elif not any(getattr(m, f) for f in _INLINE_MAP_FIELDS):
+        raise ScenarioError("map: no map given; set map.file to a map file, or give "
+                            "map.bounds, map.obstacles, map.start and map.goal")
+    if m.robot_radius is not None and (not math.isfinite(m.robot_radius) or m.robot_radius < 0):
+        raise ScenarioError(f"map.robot_radius: must be >= 0, got {m.robot_radius}")
+
+
 def load_scenario(path: str | Path | None = None, overrides: str = "",
-                  seed: int | None = None) -> tuple[Scenario, Path]:
+                  seed: int | None = None, overrides_source: str = "--scenario_text"
+                  ) -> tuple[Scenario, Path]:
     """Read a scenario file, apply YAML ``overrides`` and an optional seed, and validate.
+
+    ``overrides_source`` names the overrides in error messages (a sweep passes its own).
 
     Returns:
         (scenario, the folder that relative map paths are resolved against).
@@ -190,7 +238,7 @@ def load_scenario(path: str | Path | None = None, overrides: str = "",
         scenario = _load_text(text, scenario, f"scenario file {path}")
         base = path.resolve().parent
     if overrides:
-        scenario = _load_text(overrides, scenario, "--scenario_text")
+        scenario = _load_text(overrides, scenario, overrides_source)
     if seed is not None:
         scenario.random_seed = seed
     return validate(scenario), base
@@ -236,6 +284,9 @@ def check_types(data: Any, schema: Any, path: str = "") -> None:
         ok = isinstance(data, bool)
     elif schema is int:
         ok = isinstance(data, int) and not isinstance(data, bool)
+        if ok and not -2**63 <= data < 2**63:
+            raise ScenarioError(f"{where}: {data} is out of range (a whole number of at most "
+                                "64 bits)")
     elif schema is float:
         ok = isinstance(data, (int, float)) and not isinstance(data, bool)
     elif schema is str:
@@ -248,7 +299,7 @@ def check_types(data: Any, schema: Any, path: str = "") -> None:
 
 def _load_text(text: str, defaults: Scenario, where: str) -> Scenario:
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except yaml.YAMLError as e:
         first = " ".join(str(e).split())
         raise ScenarioError(f"{where}: not valid YAML ({first})") from None
@@ -256,6 +307,9 @@ def _load_text(text: str, defaults: Scenario, where: str) -> Scenario:
         return defaults
     try:
         check_types(data, Scenario)
+        seed = data.get("random_seed") if isinstance(data, dict) else None
+        if seed is not None and not 0 <= seed < SEED_LIMIT:
+            raise ScenarioError(f"random_seed: must be in [0, 2^32), got {seed}")
     except ScenarioError as e:
         raise ScenarioError(f"{where}: {e}") from None
     try:
@@ -274,8 +328,8 @@ def resolve_map(section: MapSection, base: Path) -> MapSpec:
         MapError: for a missing or bad map.
     """
     if section.file:
-        spec = load_map((base / section.file) if not Path(section.file).is_absolute()
-                        else section.file)
+        path = (base / section.file) if not Path(section.file).is_absolute() else section.file
+        spec = load_map(path)
         changes: dict[str, Any] = {}
         if section.robot_radius is not None:
             changes["robot_radius"] = section.robot_radius
@@ -287,11 +341,35 @@ def resolve_map(section: MapSection, base: Path) -> MapSpec:
                             "robot_radius": section.robot_radius or 0.0}
     if section.free_links is not None and not section.ignore_free_links:
         data["free_links"] = section.free_links
-    return parse_map(data, source="map")
+    try:
+        return parse_map(data, source="map")
+    except MapError as e:
+        message = str(e)
+        raise MapError(message if message.startswith("map") else f"map.{message}") from None
+
+
+def _check_given_links(spec: MapSpec) -> None:
+    """Given MAKLINK links are drawn for one radius: refuse them, with the way out, if they
+    do not fit the map inflated by map.robot_radius."""
+    try:
+        build_maklink_graph(build_configuration_space(spec))
+    except MapError as e:
+        if "free_links" not in str(e):
+            raise
+        raise MapError(f"map: {e} once inflated by map.robot_radius = {spec.robot_radius} m "
+                       "(the given links are drawn for the uninflated map); set "
+                       "map.ignore_free_links: true to build links for the inflated map") from None
 
 
 def planning_map(spec: MapSpec, safety_margin: float) -> MapSpec:
-    """The map the planner sees: radius grown by the margin (given links dropped if so)."""
+    """The map the planner sees: radius grown by the margin (given links dropped if so).
+
+    Raises:
+        MapError: when the map's given links do not fit the map inflated by its
+            robot radius, with the hint to set ``map.ignore_free_links``.
+    """
     if safety_margin <= 0:
+        if spec.robot_radius > 0 and spec.free_links:
+            _check_given_links(spec)
         return spec
     return spec.with_changes(robot_radius=spec.robot_radius + safety_margin, free_links=None)

@@ -36,6 +36,12 @@ from systems.guidance import cross_track_distance
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "psi", "u", "v", "r", "x_meas", "y_meas", "psi_meas",
                       "valid", "jet_1", "jet_2", "jet_3", "jet_4")
+#: Units of TRAJECTORY_COLUMNS ("1": 0/1 flag).
+TRAJECTORY_UNITS = ("s", "m", "m", "rad", "m_per_s", "m_per_s", "rad_per_s", "m", "m", "rad",
+                    "1", "N", "N", "N", "N")
+#: The header of trajectory.csv: each column name with its unit ("valid" has none).
+CSV_COLUMNS = tuple(name if unit == "1" else f"{name}_{unit}"
+                    for name, unit in zip(TRAJECTORY_COLUMNS, TRAJECTORY_UNITS))
 
 
 @dataclasses.dataclass
@@ -133,6 +139,7 @@ class SimulationResult:
     summary: dict[str, Any]
     graphviz: str
     map: MapSpec
+    scenario: Scenario | None = None  # the scenario that was run
 
 
 def _signed_clearance(spec: MapSpec, xy: np.ndarray) -> np.ndarray:
@@ -201,6 +208,9 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
     thrusts = logs["jet_thrusts"].data()[:, :n].T
     status = logs["status"].data()[:, :n].T
     trajectory = np.column_stack([t, state, measured, valid, thrusts])
+    # Before the first delivered sample there is no measurement: NaN, not the sensor's zeros.
+    first_valid = np.flatnonzero(valid[:, 0] > 0.5)
+    trajectory[:first_valid[0] if len(first_valid) else len(t), 7:10] = np.nan
 
     spec = built.map
     xy = state[:, :2]
@@ -236,7 +246,7 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
                          if callable(getattr(planner, "seed", None)) else None),
         "dropout_fraction": float(1.0 - np.mean(valid)) if len(valid) else 0.0,
     }
-    return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec)
+    return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec, s)
 
 
 def summary_line(summary: dict[str, Any]) -> str:
@@ -257,21 +267,65 @@ def summary_line(summary: dict[str, Any]) -> str:
             f"seed {summary['seed']})")
 
 
+def summary_title(summary: dict[str, Any]) -> str:
+    """A short figure title: the scenario and its outcome."""
+    outcome = "reached goal" if summary["reached_goal"] else "did not reach goal"
+    if summary["collided"]:
+        outcome += ", collided"
+    return f"{summary['scenario'] or 'scenario'}: {outcome}"
+
+
+def summary_box(summary: dict[str, Any]) -> str:
+    """The numbers of a summary, one per line, with units (for a figure's text box)."""
+    ttg = summary["time_to_goal_s"]
+    return "\n".join([
+        f"time to goal   {'-' if ttg is None else f'{ttg:.1f} s'}",
+        f"planned        {summary['planned_length_m']:.3f} m",
+        f"travelled      {summary['travelled_length_m']:.3f} m",
+        f"max cross-trk  {1000 * summary['max_cross_track_error_m']:.1f} mm",
+        f"min clearance  {1000 * summary['min_clearance_m']:.1f} mm",
+        f"final error    {1000 * summary['final_position_error_m']:.1f} mm",
+        f"{summary['planner']} / {summary['plant']}",
+        f"{summary['sensor']} / {summary['controller']}, seed {summary['seed']}",
+    ])
+
+
 def write_outputs(result: SimulationResult, out: Path) -> list[Path]:
-    """Write trajectory.csv, summary.json, trajectory.png and diagram.dot atomically."""
-    from diagrams.plotting import save_figure, trajectory_figure
+    """Write trajectory.csv, summary.json, diagram.dot, trajectory.png and timeseries.png.
+
+    Every file is written atomically. trajectory.csv has one header row of
+    :data:`CSV_COLUMNS` (names with units) and empty cells where there is no
+    measurement yet.
+    """
+    from diagrams.plotting import save_figure, timeseries_figure, trajectory_figure
+    from diagrams.scenario import planning_map
+    from planning.maps import build_configuration_space
 
     out = Path(out)
-    header = ",".join(TRAJECTORY_COLUMNS)
+    header = ",".join(CSV_COLUMNS)
 
-    def write_csv(tmp: str) -> None:
-        np.savetxt(tmp, result.trajectory, delimiter=",", header=header, comments="",
-                   fmt="%.9g")
+    def write_csv(tmp: str) -> None:  # NaN (no measurement yet) is written as an empty cell
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(header + "\n")
+            for row in result.trajectory:
+                f.write(",".join("" if v != v else f"{v:.9g}" for v in row) + "\n")
 
     paths = [atomic_write(out / "trajectory.csv", write_csv),
              atomic_write_json(out / "summary.json", result.summary),
              atomic_write_text(out / "diagram.dot", result.graphviz)]
-    paths.append(save_figure(trajectory_figure(result.map, result.waypoints, result.trajectory,
-                                               summary_line(result.summary)),
-                             out / "trajectory.png"))
+    s, summary = result.scenario, result.summary
+    zones, space, hull = (), None, None
+    if s is not None:
+        if s.sensor.kind == "ndi":
+            zones = s.sensor.ndi.occlusion_zones
+        space = build_configuration_space(planning_map(result.map, s.planner.safety_margin))
+        hull = s.plant.sphere.radius
+    title = summary_title(summary)
+    paths.append(save_figure(trajectory_figure(
+        result.map, result.waypoints, result.trajectory, title, note=summary_box(summary),
+        sensor=summary["sensor"], occlusion_zones=zones, planning_space=space, hull_radius=hull),
+        out / "trajectory.png"))
+    cross_track = cross_track_distance(result.waypoints, result.trajectory[:, 1:3])
+    paths.append(save_figure(timeseries_figure(result.trajectory, cross_track, title),
+                             out / "timeseries.png"))
     return paths

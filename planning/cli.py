@@ -1,19 +1,44 @@
-"""Command-line helpers shared by the scripts: one-line errors and exit code 2.
+"""Command-line helpers shared by the scripts: one-line errors, exit codes 2 and 130.
 
 Bad input (a ``ValueError``, which every error of ours is, or a bad flag) exits 2
-with a single line on stderr; nothing else is caught, so real bugs still show a
-traceback.
+with a single line on stderr. Ctrl-C (SIGINT) or SIGTERM exits 130 with one line.
+Nothing else is caught, so real bugs still show a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
+from pathlib import Path
 from typing import Callable, NoReturn, Sequence
+
+INTERRUPTED = 130  # exit status after SIGINT or SIGTERM (128 + SIGINT)
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Keeps the description's layout and shows each option's default (when it has one)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if ("%(default)" not in text and action.option_strings and default not in
+                (None, False, "", argparse.SUPPRESS)):
+            text += " (default: %(default)s)"
+        return text
 
 
 class ArgumentParser(argparse.ArgumentParser):
-    """An ``argparse.ArgumentParser`` whose errors are one line on stderr, exit code 2."""
+    """An ``argparse.ArgumentParser`` whose errors are one line on stderr, exit code 2.
+
+    ``--help`` shows each option's default and keeps the description (and the
+    ``epilog``, where the scripts list the files they write) as written.
+    """
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> NoReturn:
         fail(f"{self.prog}: {message}")
@@ -37,10 +62,46 @@ def fail(message: str) -> NoReturn:
     raise SystemExit(2)
 
 
+def output_folder(path: str | os.PathLike, flag: str = "--out") -> Path:
+    """Check (and create) an output folder before any work, so a bad one fails at once.
+
+    Raises:
+        ValueError: naming the flag when the path is a file or cannot be created or written.
+    """
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"{flag} {folder}: is a file, not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ValueError(f"{flag} {folder}: cannot create the folder ({e.strerror})") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"{flag} {folder}: the folder is not writable")
+    return folder
+
+
+def _terminate(signum, frame) -> NoReturn:
+    raise KeyboardInterrupt("terminated (SIGTERM)")
+
+
 def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> NoReturn:
-    """Run ``main(argv)``; a ValueError becomes a one-line error and exit code 2."""
+    """Run ``main(argv)``: a ValueError exits 2, Ctrl-C or SIGTERM exits 130, each with one line.
+
+    ``main`` may raise ``KeyboardInterrupt("what was kept")`` to say what the
+    interruption left behind; that text is the line printed.
+    """
+    # Ctrl-C raises KeyboardInterrupt even where a shell started us with SIGINT ignored.
+    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         code = main(argv)
     except ValueError as e:
         fail(str(e))
+    except KeyboardInterrupt as e:
+        line = " ".join(str(e).split()) or "interrupted"
+        print(f"{line}", file=sys.stderr)
+        raise SystemExit(INTERRUPTED) from None
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
     raise SystemExit(code or 0)

@@ -39,7 +39,7 @@ from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 from shapely.ops import unary_union
 
 from planning.errors import MapError
-from planning.io import read_text
+from planning.io import load_yaml, read_text
 
 Point2 = tuple[float, float]
 
@@ -234,7 +234,7 @@ def load_map(path: str | Path) -> MapSpec:
     path = Path(path)
     text = read_text(path, "map file", MapError)
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except yaml.YAMLError as e:
         first_line = str(e).strip().splitlines()[0]
         raise MapError(f"map file {path}: not valid YAML ({first_line})") from None

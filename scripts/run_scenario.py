@@ -2,24 +2,37 @@
 
     python scripts/run_scenario.py SCENARIO.yaml --out DIR [--seed N] [--scenario_text YAML]
 
-Writes DIR/trajectory.csv, DIR/summary.json, DIR/trajectory.png and
-DIR/diagram.dot (each atomically) and prints a one-line summary. Bad input exits
-2 with one line on stderr.
+Writes DIR/trajectory.csv, DIR/summary.json, DIR/trajectory.png,
+DIR/timeseries.png and DIR/diagram.dot (each atomically) and prints a one-line
+summary. Bad input exits 2 with one line on stderr, before anything is simulated;
+Ctrl-C exits 130 with one line and writes nothing.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, output_folder, run_main
+
+FILES = """files written to DIR (each atomically, with the umask's mode):
+  trajectory.csv   one row per log sample; columns with units in their names
+                   (t_s, x_m, y_m, psi_rad, ...; see README "Scenarios")
+  summary.json     outcome, times [s], lengths [m], errors [m], kinds, seed
+  trajectory.png   map, inflated planning map, planned path, trajectory, hull discs
+  timeseries.png   cross-track error, speed, jet thrusts and measurement validity vs time
+  diagram.dot      the Drake diagram (Graphviz)
+
+exit status: 0 done, 2 bad input (one line on stderr), 130 interrupted"""
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="run_scenario.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="run_scenario.py", description=__doc__.splitlines()[0],
+                            epilog=FILES)
     parser.add_argument("scenario", help="scenario file (YAML)")
-    parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--seed", type=int, help="overrides random_seed")
-    parser.add_argument("--scenario_text", default="", help="YAML overrides, applied last")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    parser.add_argument("--seed", type=int, help="overrides random_seed, in [0, 2^32)")
+    parser.add_argument("--scenario_text", default="", metavar="YAML",
+                        help="YAML overrides, applied after the file")
     args = parser.parse_args(argv)
 
     from diagrams.scenario import load_scenario
@@ -28,8 +41,12 @@ def main(argv=None) -> int:
     scenario, base = load_scenario(args.scenario, args.scenario_text, args.seed)
     if not scenario.name:
         scenario.name = Path(args.scenario).stem
-    result = run(scenario=scenario, base_dir=base)
-    write_outputs(result, Path(args.out))
+    out = output_folder(args.out)
+    try:
+        result = run(scenario=scenario, base_dir=base)
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt(f"interrupted: nothing written to {out}/") from None
+    write_outputs(result, out)
     print(summary_line(result.summary))
     return 0
 

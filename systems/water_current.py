@@ -4,6 +4,8 @@
 import dataclasses
 import math
 
+from typing import Optional
+
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
@@ -15,7 +17,7 @@ class CurrentParameters:
     """The water current in the world frame."""
 
     kind: str = "none"  # none, constant, sinusoidal, or a registered kind (diagrams.registry)
-    speed: float = 0.0  # mean current speed [m/s]
+    speed: Optional[float] = None  # mean current speed [m/s]; required by constant, sinusoidal
     direction_deg: float = 0.0  # direction the water flows to, from +x [deg]
     amplitude: float = 0.5  # sinusoidal: relative swing of the speed [-]
     period: float = 20.0  # sinusoidal: period of the swing [s]
@@ -23,10 +25,12 @@ class CurrentParameters:
     def __post_init__(self) -> None:
         for name in ("speed", "direction_deg", "amplitude", "period"):
             value = getattr(self, name)
+            if name == "speed" and value is None:
+                continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(
                     value):
                 raise ValueError(f"current.{name}: expected a finite number, got {value!r}")
-        if self.speed < 0:
+        if self.speed is not None and self.speed < 0:
             raise ValueError(f"current.speed: must be >= 0, got {self.speed}")
         if self.period <= 0:
             raise ValueError(f"current.period: must be > 0, got {self.period}")
@@ -36,7 +40,7 @@ class CurrentParameters:
 
 def current_velocity(p: CurrentParameters, time: float) -> np.ndarray:
     """World-frame current (vx, vy) [m/s] at a time [s]."""
-    if p.kind == "none":
+    if p.kind == "none" or not p.speed:
         return np.zeros(2)
     speed = p.speed
     if p.kind == "sinusoidal":

@@ -1,14 +1,18 @@
-"""The contract of scripts/run_scenario.py: its four files, and exit 2 on bad scenarios."""
+"""The contract of scripts/run_scenario.py: its files, exit 2 on bad scenarios, 130 on Ctrl-C."""
 
 import json
+import os
+import signal
+import stat
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from diagrams.simulation import TRAJECTORY_COLUMNS
+from diagrams.simulation import CSV_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[1]
 WATER = ROOT / "scenarios" / "paper-textbook-water.yaml"
@@ -23,15 +27,27 @@ def run(*args):
                            *map(str, args)], capture_output=True, text=True, cwd=ROOT)
 
 
-def test_writes_the_four_files(tmp_path):
+@pytest.fixture
+def umask_027():
+    old = os.umask(0o027)
+    yield
+    os.umask(old)
+
+
+def test_writes_the_files(tmp_path, umask_027):
     out = run(WATER, "--out", tmp_path, "--seed", "4", "--scenario_text",
               "{simulation_duration: 4.0, sensor: {kind: ideal}}")
     assert out.returncode == 0, out.stderr
     assert "paper-textbook-water" in out.stdout
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0]
-    assert header == ",".join(TRAJECTORY_COLUMNS)
+    assert header == ",".join(CSV_COLUMNS)
+    assert header.startswith("t_s,x_m,y_m,psi_rad,u_m_per_s,") and header.endswith(",jet_4_N")
     data = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
     assert data.shape == (201, 15) and data[0, 0] == 0.0 and data[-1, 0] == pytest.approx(4.0)
+    for name in ("trajectory.csv", "summary.json", "trajectory.png", "timeseries.png",
+                 "diagram.dot"):  # the umask's mode, not mkstemp's 0600
+        assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o640, name
+    assert (tmp_path / "timeseries.png").read_bytes()[:4] == b"\x89PNG"
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert SUMMARY_KEYS <= set(summary)
     assert summary["seed"] == 4 and summary["sensor"] == "ideal"
@@ -49,7 +65,21 @@ BAD = {
     "unknown-sensor": ("{sensor: {kind: gps}}", "sensor.kind"),
     "negative-duration": ("{simulation_duration: -1.0}", "simulation_duration"),
     "negative-rate": ("{sensor: {ndi: {rate: -60.0}}}", "sensor.ndi.rate"),
-    "negative-period": ("{controller: {los: {period: -0.02}}}", "controller.period"),
+    "negative-period": ("{controller: {los: {period: -0.02}}}", "controller.los.period"),
+    "bad-sphere-mass": ("{plant: {sphere: {mass: -1.0}}}", "plant.sphere.mass: must be > 0"),
+    "bad-jet-thrust": ("{plant: {jets: {max_thrust: 0.0}}}", "plant.jets.max_thrust"),
+    "bad-land-speed": ("{plant: {land: {max_speed: 0.0}}}", "plant.land.max_speed"),
+    "huge-seed": ("{random_seed: 99999999999999999999}", "random_seed"),
+    "seed-2^32": ("{random_seed: 5000000000}", "random_seed: must be in [0, 2^32)"),
+    "huge-int": ("{planner: {aco: {ants: 99999999999999999999}}}", "planner.aco.ants"),
+    "still-current": ("{current: {kind: constant}}", "current.speed: required"),
+    "unknown-current": ("{current: {kind: tidal}}", "current.kind: unknown kind 'tidal'"),
+    "file-and-bounds": ("{map: {file: ../data/maps/textbook-map.yaml, bounds: [0, 0, 1, 1]}}",
+                        "map.bounds: map.file"),
+    "no-bounds": ("{map: {file: '', obstacles: [], start: [0.1, 0.1], goal: [0.5, 0.5]}}",
+                  "map.bounds"),
+    "radius-on-given-links": ("{map: {robot_radius: 0.05}, planner: {safety_margin: 0.0}}",
+                              "map.ignore_free_links: true"),
     "bad-dropout": ("{sensor: {ndi: {dropout_probability: 2.0}}}", "dropout_probability"),
     "bad-ants": ("{planner: {aco: {ants: 0}}}", "planner.aco.ants"),
     "map-missing": ("{map: {file: nowhere.yaml}}", "not found"),
@@ -72,3 +102,54 @@ def test_bad_scenarios_exit_2_with_one_line(tmp_path, case):
 def test_missing_scenario_file(tmp_path):
     out = run(tmp_path / "none.yaml", "--out", tmp_path)
     assert out.returncode == 2 and "scenario file not found" in out.stderr
+
+
+def test_a_binary_scenario_file_is_named(tmp_path):
+    path = tmp_path / "scenario.yaml"
+    path.write_bytes(b"\x89PNG\r\n\x1a\n\xff\xfe\x00")
+    out = run(path, "--out", tmp_path / "out")
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1
+    assert str(path) in out.stderr and "UTF-8" in out.stderr
+
+
+@pytest.mark.parametrize("seed", ["4294967296", "-1", "99999999999999999999"])
+def test_seed_flag_outside_32_bits_is_refused(tmp_path, seed):
+    out = run(WATER, "--out", tmp_path, f"--seed={seed}")
+    assert out.returncode == 2 and "random_seed" in out.stderr, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_out_that_is_a_file_fails_before_simulating(tmp_path):
+    target = tmp_path / "taken"
+    target.write_text("keep me")
+    out = run(WATER, "--out", target)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--out" in lines[0] and "not a folder" in lines[0]
+    assert target.read_text() == "keep me"
+
+
+def test_an_empty_scenario_names_the_map(tmp_path):
+    path = tmp_path / "empty.yaml"
+    path.write_text("# nothing\n")
+    out = run(path, "--out", tmp_path / "out")
+    assert out.returncode == 2 and out.stderr.startswith("error: map:"), out.stderr
+    assert "map.file" in out.stderr
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_exits_130_with_one_line(tmp_path, sig):
+    # A robot with 1 mN jets never arrives: the run would simulate for 2000 s.
+    process = subprocess.Popen(
+        [sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(WATER), "--out",
+         str(tmp_path), "--scenario_text", "{simulation_duration: 2000, planner: {kind: dijkstra},"
+         " plant: {jets: {max_thrust: 0.001}}}"], stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    time.sleep(4.0)
+    process.send_signal(sig)
+    try:
+        _, err = process.communicate(timeout=30)
+    finally:
+        process.kill()
+    assert process.returncode == 130, err
+    assert len(err.strip().splitlines()) == 1 and "interrupted" in err, err
+    assert not (tmp_path / "summary.json").exists()

@@ -82,7 +82,7 @@ def test_same_seed_same_log_other_seed_other_log():
     b = run(scenario=load_scenario(path, "simulation_duration: 3.0")[0], base_dir=path.parent)
     c = run(scenario=load_scenario(path, "simulation_duration: 3.0", seed=9)[0],
             base_dir=path.parent)
-    assert np.array_equal(a.trajectory, b.trajectory)
+    assert np.array_equal(a.trajectory, b.trajectory, equal_nan=True)
     assert not np.array_equal(a.trajectory[:, 7:10], c.trajectory[:, 7:10])
 
 

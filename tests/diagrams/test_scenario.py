@@ -1,0 +1,83 @@
+"""Scenario loading: YAML 1.2 floats, seed range, defaults a first run survives, error texts."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from diagrams.ablation import SweepError, load_sweep
+from diagrams.scenario import ScenarioError, load_scenario
+from diagrams.simulation import run
+from planning.io import load_yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+WATER = ROOT / "scenarios" / "paper-textbook-water.yaml"
+TEXTBOOK = ROOT / "data" / "maps" / "textbook-map.yaml"
+
+
+@pytest.mark.parametrize("text, value", [("1e-3", 1e-3), ("1E9", 1e9), ("-.5", -0.5),
+                                         ("+2.5e+1", 25.0), ("3.", 3.0), (".inf", np.inf)])
+def test_yaml_1_2_floats_are_floats(text, value):
+    assert load_yaml(f"a: {text}") == {"a": value}
+    assert isinstance(load_yaml("a: 3")["a"], int)  # whole numbers stay ints
+
+
+def test_scientific_notation_is_accepted_in_scenarios():
+    scenario, _ = load_scenario(WATER, "{sensor: {ndi: {position_rms: 1e-3}}, "
+                                       "simulation_duration: 1e2, log_period: 2E-2}")
+    assert scenario.sensor.ndi.position_rms == 1e-3
+    assert scenario.simulation_duration == 100.0 and scenario.log_period == 0.02
+
+
+def test_seed_range():
+    assert load_scenario(WATER, seed=2**32 - 1)[0].random_seed == 2**32 - 1
+    for seed in (2**32, 5_000_000_000, -1):
+        with pytest.raises(ScenarioError, match=r"random_seed: must be"):
+            load_scenario(WATER, seed=seed)
+
+
+def test_a_scenario_with_only_a_map_reaches_the_goal(tmp_path):
+    # Every other field is a default: improved ACO, water, NDI, LOS, 3 cm planning margin.
+    path = tmp_path / "minimal.yaml"
+    path.write_text(f"map: {{file: {TEXTBOOK}}}\n")
+    scenario, base = load_scenario(path)
+    summary = run(scenario=scenario, base_dir=base).summary
+    assert summary["reached_goal"] and not summary["collided"], summary
+
+
+def test_measurements_are_nan_before_the_first_sample():
+    # The NDI tracker samples at t = 0 and delivers after its 15 ms latency, so the
+    # log row at t = 0 has no measurement, and the row at 20 ms has one.
+    scenario, base = load_scenario(WATER, "{simulation_duration: 0.5, planner: {kind: dijkstra}}")
+    t = run(scenario=scenario, base_dir=base).trajectory
+    assert t[0, 10] == 0 and np.all(np.isnan(t[0, 7:10]))
+    assert t[1, 0] == pytest.approx(0.02) and t[1, 10] == 1
+    assert np.all(np.isfinite(t[1:, 7:10]))
+
+
+def test_a_sphere_parameter_error_names_its_full_field():
+    with pytest.raises(ScenarioError, match=r"^plant\.sphere\.mass: must be > 0"):
+        load_scenario(WATER, "{plant: {sphere: {mass: 0.0}}}")
+    with pytest.raises(ScenarioError, match=r"^plant\.sphere: needs some yaw damping"):
+        load_scenario(WATER, "{plant: {sphere: {yaw_linear_damping: 0.0, "
+                             "yaw_quadratic_damping: 0.0}}}")
+
+
+def test_a_current_of_explicit_speed_zero_is_an_ablation_point():
+    assert load_scenario(WATER, "{current: {kind: constant, speed: 0.0}}")[0].current.speed == 0
+
+
+def test_sweep_errors_name_the_sweep_not_the_cli_flag(tmp_path):
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"base: {WATER}\naxes: {{simulation_duration: [soon]}}\n")
+    with pytest.raises(SweepError) as error:
+        load_sweep(sweep)
+    assert "--scenario_text" not in str(error.value)
+    assert "simulation_duration" in str(error.value)
+
+
+def test_a_missing_sweep_base_is_named(tmp_path):
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text("base: nowhere.yaml\nseeds: 2\naxes: {sensor.kind: [ndi, ideal]}\n")
+    with pytest.raises(SweepError, match=r"^base: scenario file not found: .*nowhere\.yaml"):
+        load_sweep(sweep)
