@@ -20,14 +20,14 @@ from typing import Any, Callable
 import yaml
 
 
-class _Yaml12Loader(yaml.SafeLoader):
+class Yaml12Loader(yaml.SafeLoader):
     """A SafeLoader whose plain scalars follow the YAML 1.2 core schema for floats."""
 
 
-_Yaml12Loader.yaml_implicit_resolvers = {
+Yaml12Loader.yaml_implicit_resolvers = {
     key: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:float"]
     for key, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
-_Yaml12Loader.add_implicit_resolver(
+Yaml12Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(r"""^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?
                 |[-+]?\.(?:inf|Inf|INF)
@@ -43,7 +43,7 @@ def load_yaml(text: str) -> Any:
     Raises:
         yaml.YAMLError: for text that is not YAML.
     """
-    return yaml.load(text, Loader=_Yaml12Loader)
+    return yaml.load(text, Loader=Yaml12Loader)
 
 
 def read_text(path: str | os.PathLike, what: str, error: type[ValueError]) -> str:
@@ -55,7 +55,7 @@ def read_text(path: str | os.PathLike, what: str, error: type[ValueError]) -> st
     except IsADirectoryError:
         raise error(f"{what} {path}: is a folder, not a file") from None
     except UnicodeDecodeError as e:
-        raise error(f"{what} {path}: not a UTF-8 text file (byte {e.start})") from None
+        raise error(f"{what} {path}: not UTF-8 text (bad byte at offset {e.start})") from None
     except OSError as e:
         raise error(f"{what} {path}: cannot be read ({e.strerror})") from None
 

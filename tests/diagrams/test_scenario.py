@@ -81,3 +81,13 @@ def test_a_missing_sweep_base_is_named(tmp_path):
     sweep.write_text("base: nowhere.yaml\nseeds: 2\naxes: {sensor.kind: [ndi, ideal]}\n")
     with pytest.raises(SweepError, match=r"^base: scenario file not found: .*nowhere\.yaml"):
         load_sweep(sweep)
+
+
+def test_map_files_read_yaml_1_2_floats(tmp_path):
+    from planning.maps import load_map
+
+    path = tmp_path / "map.yaml"
+    path.write_text("bounds: [0, 0, 2e0, 2.0]\nobstacles: []\nstart: [1e-1, 0.1]\n"
+                    "goal: [1.9, 1.9]\nrobot_radius: 5e-2\n")
+    spec = load_map(path)
+    assert spec.robot_radius == 0.05 and spec.start == (0.1, 0.1) and spec.bounds[2] == 2.0
