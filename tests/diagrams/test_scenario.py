@@ -12,7 +12,7 @@ from planning.io import load_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 WATER = ROOT / "scenarios" / "paper-textbook-water.yaml"
-TEXTBOOK = ROOT / "data" / "maps" / "textbook-map.yaml"
+TEXTBOOK = ROOT / "data" / "maps" / "textbook-map-x2.yaml"  # the 4 m pool of the water runs
 
 
 @pytest.mark.parametrize("text, value", [("1e-3", 1e-3), ("1E9", 1e9), ("-.5", -0.5),
