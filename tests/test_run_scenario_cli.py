@@ -78,7 +78,8 @@ BAD = {
                         "map.bounds: map.file"),
     "no-bounds": ("{map: {file: '', obstacles: [], start: [0.1, 0.1], goal: [0.5, 0.5]}}",
                   "map.bounds"),
-    "radius-on-given-links": ("{map: {robot_radius: 0.05}, planner: {safety_margin: 0.0}}",
+    "radius-on-given-links": ("{map: {file: ../data/maps/textbook-map.yaml, robot_radius: 0.05},"
+                              " planner: {safety_margin: 0.0, plan_for_hull: false}}",
                               "map.ignore_free_links: true"),
     "bad-dropout": ("{sensor: {ndi: {dropout_probability: 2.0}}}", "dropout_probability"),
     "bad-ants": ("{planner: {aco: {ants: 0}}}", "planner.aco.ants"),
