@@ -12,6 +12,14 @@ system's ``kind``):
   registers itself with :func:`register_planner` when that module is imported
   (``scripts/plan.py``, the planner system and the benchmarks do so).
 
+Every planner takes the cost model of :mod:`planning.cost`. On a map without
+water it is uniform and every planner minimises the length exactly as before; on
+a map with water the MAKLINK graph is refined at the shoreline
+(:mod:`planning.terrain`) and ``dijkstra``, the colonies and ``gcs`` minimise the
+travel time over it, while ``visibility`` stays the shortest-distance path (the
+baseline), reported with its travel time. ``route`` then numbers the portals of
+the refined graph, not MAKLINK links.
+
 A map with ``targets`` (or a call with ``order``) is a multi-target mission
 (:mod:`planning.mission`): the planner plans its legs and ``order`` (default
 ``improved-aco``) orders the targets; the result carries the legs.
@@ -25,10 +33,12 @@ from typing import Any, Callable
 
 import numpy as np
 
+from planning.cost import TravelCost
 from planning.errors import PlanningError
 from planning.graph_search import dijkstra
 from planning.maklink import MaklinkGraph, build_maklink_graph
 from planning.maps import MapSpec, build_configuration_space
+from planning.terrain import build_terrain_graph
 from planning.visibility import shortest_path
 
 MAKLINK_PLANNERS = ("dijkstra", "aco", "improved-aco")
@@ -78,13 +88,19 @@ class PlanResult:
         best_iteration: 1-based iteration at which the final best was first found
             (0 when no ant beat the Dijkstra path), else None.
         gammas: the chosen Gamma on each link of the route (MAKLINK planners), else None.
-        graph: the MAKLINK graph used (MAKLINK planners), else None.
+        graph: the MAKLINK graph used (MAKLINK planners; on a map with water the
+            terrain graph of :mod:`planning.terrain`), else None.
         order: a mission's 0-based target indices in visiting order, else None.
         order_solver: the solver that ordered them, else None.
         legs: a mission's legs (:class:`planning.mission.Leg`) in visiting order, else None.
         target_waypoints: index in ``path`` of each target's waypoint, in visiting order
             (empty without targets).
         order_history: best-so-far mission cost per iteration of an order colony, else None.
+        travel_time_s: planned travel time of the path under the cost model [s]
+            (with no water, length / land speed).
+        crossings: number of shoreline crossings of the path.
+
+    On a map with water, ``history`` and ``iteration_best`` are travel times [s].
     """
 
     planner: str
@@ -103,6 +119,9 @@ class PlanResult:
     target_waypoints: list[int] = dataclasses.field(default_factory=list)
     order_history: list[float] | None = None
 
+    travel_time_s: float = float("nan")
+    crossings: int = 0
+
     @property
     def target_flags(self) -> np.ndarray:
         """One bool per waypoint of ``path``: True where it is a target of the mission."""
@@ -118,6 +137,8 @@ class PlanResult:
             "path": [[float(x), float(y)] for x, y in self.path],
             "route": list(self.route),
             "time_s": self.time_s,
+            "travel_time_s": self.travel_time_s,
+            "crossings": self.crossings,
         }
         if self.history is not None:
             data["history"] = list(self.history)
@@ -148,6 +169,7 @@ def plan(
     *,
     seed: int = 0,
     aco_options: dict[str, Any] | None = None,
+    cost: TravelCost | None = None,
     order: str | None = None,
     tour_options: dict[str, Any] | None = None,
 ) -> PlanResult:
@@ -159,6 +181,8 @@ def plan(
         seed: seeds the ant colonies (ignored by deterministic planners).
         aco_options: overrides of :class:`planning.aco.AcoParameters` fields (for a
             registered planner such as ``gcs``: its own options).
+        cost: the cost model (built for this map); default the map's water with
+            the default robot's speeds (:class:`planning.cost.RobotSpeeds`).
         order: the order solver of a mission (:data:`planning.tour.ORDER_SOLVERS`);
             default ``improved-aco`` when the map has targets. Given without targets,
             the plan is a mission of one leg.
@@ -171,21 +195,40 @@ def plan(
     if planner not in planner_names():
         raise PlanningError(f"planner: unknown planner {planner!r}; "
                             f"choose from {', '.join(planner_names())}")
-    if spec.targets or order is not None:
-        return plan_mission_result(spec, planner, order=order or "improved-aco", seed=seed,
-                                   aco_options=aco_options, tour_options=tour_options)
     t0 = time.perf_counter()
+    if cost is None:
+        cost = TravelCost.for_map(spec)
+    if spec.targets or order is not None:
+        # The legs are planned by length for now; the travel time is reported.
+        result = plan_mission_result(spec, planner, order=order or "improved-aco", seed=seed,
+                                     aco_options=aco_options, tour_options=tour_options)
+    else:
+        result = _plan(spec, planner, seed, aco_options, cost, t0)
+    result.travel_time_s = float(cost.path_time(result.path))
+    result.crossings = int(cost.crossings(result.path))
+    return result
+
+
+def _length(path: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(np.asarray(path), axis=0), axis=1)))
+
+
+def _plan(spec, planner, seed, aco_options, cost: TravelCost, t0: float) -> PlanResult:
     cspace = build_configuration_space(spec)
     if planner == "visibility":
         path, length = shortest_path(cspace)
         return PlanResult(planner, path, length, [], time.perf_counter() - t0)
 
     graph = build_maklink_graph(cspace)
+    if not cost.uniform:
+        graph = build_terrain_graph(graph, cost)
     if planner not in MAKLINK_PLANNERS:
         if planner not in _REGISTERED:
             raise PlanningError(f"planner: {planner!r} needs Drake; import systems.gcs_planner "
                                 "to register it")
         path, length, route = _REGISTERED[planner](graph, dict(aco_options or {}))
+        if not cost.uniform:
+            length = _length(path)
         return PlanResult(planner, path, length, [k + 1 for k in route],
                           time.perf_counter() - t0, graph=graph)
     route, length = dijkstra_route(graph)
@@ -194,7 +237,7 @@ def plan(
         return PlanResult(
             planner,
             path,
-            length,
+            length if cost.uniform else _length(path),
             [k + 1 for k in route],
             time.perf_counter() - t0,
             gammas=[0.5] * len(route),
@@ -205,16 +248,22 @@ def plan(
 
     parameters = AcoParameters.from_options(aco_options or {})
     result = optimise_route(
-        graph, route, parameters, improved=(planner == "improved-aco"), seed=seed
+        graph, route, parameters, improved=(planner == "improved-aco"), seed=seed, cost=cost
     )
+    history, iteration_best = result.history, result.iteration_best
+    length = result.length
+    if not cost.uniform:  # the colony's costs are land-equivalent lengths: report seconds
+        history = [h / cost.land_speed for h in history]
+        iteration_best = [h / cost.land_speed for h in iteration_best]
+        length = _length(result.path)
     return PlanResult(
         planner,
         result.path,
-        result.length,
+        length,
         [k + 1 for k in route],
         time.perf_counter() - t0,
-        history=result.history,
-        iteration_best=result.iteration_best,
+        history=history,
+        iteration_best=iteration_best,
         best_iteration=result.best_iteration,
         gammas=result.gammas,
         graph=graph,
