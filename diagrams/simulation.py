@@ -55,12 +55,15 @@ class SimulationDiagram:
     loggers: dict[str, Any]
 
 
-def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> SimulationDiagram:
+def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
+                          meshcat=None) -> SimulationDiagram:
     """Build the closed-loop diagram of a (validated) scenario.
 
     Args:
         scenario: from :func:`diagrams.scenario.load_scenario`.
         base_dir: folder for a relative ``map.file``; default the working folder.
+        meshcat: a ``pydrake.geometry.Meshcat`` for the live view (``--meshcat``), or None:
+            then the diagram has no Meshcat work (replays are written from the logs).
 
     Raises:
         ValueError: for a bad map or parameters (MapError, ScenarioError, ...).
@@ -129,6 +132,14 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
         logger.set_name(f"{name}_log")
         loggers[name] = logger
 
+    if meshcat is not None:  # 6. The live view, only when asked for.
+        from diagrams.replay import live_view
+
+        view = add("live_view", live_view(meshcat, spec, s))
+        builder.Connect(plant.get_state_output_port(), view.get_state_input_port())
+        builder.Connect(controller.get_jet_thrusts_output_port(), view.get_jet_thrusts_input_port())
+        builder.Connect(planner.get_waypoints_output_port(), view.get_waypoints_input_port())
+
     diagram = builder.Build()
     diagram.set_name("amphisphere")
     return SimulationDiagram(diagram, s, spec, systems, loggers)
@@ -159,10 +170,13 @@ def _signed_clearance(spec: MapSpec, xy: np.ndarray) -> np.ndarray:
     return d - spec.robot_radius
 
 
-def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult:
-    """Build and simulate a scenario until the goal is reached or the duration ends."""
+def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> SimulationResult:
+    """Build and simulate a scenario until the goal is reached or the duration ends.
+
+    ``meshcat``: show the run live there (see :func:`MakeSimulationDiagram`).
+    """
     # Build the diagram and a context seeded from the scenario's one seed.
-    built = MakeSimulationDiagram(scenario, base_dir)
+    built = MakeSimulationDiagram(scenario, base_dir, meshcat)
     diagram, s = built.diagram, scenario
     simulator = Simulator(diagram)
     ApplySimulatorConfig(s.simulator_config, simulator)

@@ -6,7 +6,8 @@
 2. Reproduces the paper's simulation comparison (Figs. 2-6) over 30 seeds:
    DIR/reproduction/ (figures, results.json, results.md).
 3. Runs every paper scenario of scenarios/ in closed loop (the Drake diagram):
-   DIR/scenarios/<name>/ (trajectory.csv, summary.json, trajectory.png, diagram.dot).
+   DIR/scenarios/<name>/ (trajectory.csv, summary.json, trajectory.png, diagram.dot,
+   replay.html: a Meshcat replay that opens from disk).
 Then prints a summary of each part.
 """
 
@@ -56,6 +57,7 @@ def main(argv=None) -> int:
     print(f"\n== Reproducing the paper's comparison ({args.seeds} seeds)")
     print(write_reproduction(out / "reproduction", args.seeds))
     print("== Closed-loop paper scenarios (Drake diagram)")
+    from diagrams.replay import write_views
     from diagrams.scenario import load_scenario
     from diagrams.simulation import run, summary_line, write_outputs
 
@@ -63,6 +65,7 @@ def main(argv=None) -> int:
         scenario, base = load_scenario(path)
         result = run(scenario=scenario, base_dir=base)
         write_outputs(result, out / "scenarios" / path.stem)
+        write_views(result, scenario, out / "scenarios" / path.stem)
         print(summary_line(result.summary))
     print(f"\nwrote {out}/plans/, {out}/reproduction/ and {out}/scenarios/")
     return 0

@@ -20,3 +20,5 @@ def test_run_paper_writes_every_part(tmp_path):
         summary = json.loads((tmp_path / "scenarios" / name / "summary.json").read_text())
         assert summary["reached_goal"] and not summary["collided"], name
         assert name in out.stdout
+        replay = tmp_path / "scenarios" / name / "replay.html"
+        assert replay.stat().st_size < 5e6, name  # the paper replays stay under 5 MB

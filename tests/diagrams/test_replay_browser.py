@@ -1,0 +1,96 @@
+"""The replay in a real browser: headless Chromium opens replay.html from disk.
+
+Chromium is Debian's ``chromium`` package; ``.ci/run`` installs it when it is
+missing. Without it the tests skip with the reason, except in CI (``CI=true``),
+where they fail unless ``.ci/run`` recorded why it could not be installed
+(``AMPHISPHERE_BROWSER_SKIP``).
+"""
+
+import os
+from pathlib import Path
+
+import pytest
+
+from diagrams.headless_chromium import (
+    HeadlessChromium,
+    capture_replay,
+    distinct_colours,
+    find_chromium,
+    hue_fraction,
+)
+from diagrams.replay import OBSTACLE_RGBA, write_replay
+from diagrams.scenario import load_scenario
+from diagrams.simulation import run
+
+ROOT = Path(__file__).resolve().parents[2]
+#: Hue band of the terracotta obstacles (their colour is 13 deg; lit faces drift to ~20 deg).
+OBSTACLE_HUE = (0.0, 24.0)
+#: A page with fewer colours is blank (a white page with anti-aliased text has ~200).
+BLANK_COLOURS = 1000
+
+
+def _require_chromium() -> None:
+    if find_chromium():
+        return
+    reason = os.environ.get("AMPHISPHERE_BROWSER_SKIP")
+    if os.environ.get("CI", "").lower() == "true" and not reason:
+        pytest.fail("CI must run the browser tests, but chromium is missing "
+                    "(.ci/run installs it with apt-get)")
+    pytest.skip(f"browser test skipped: {reason or 'chromium not installed (apt-get install chromium)'}")
+
+
+@pytest.fixture(scope="module")
+def replay(tmp_path_factory):
+    """replay.html of a short real run: the textbook map in water, 8 s."""
+    _require_chromium()
+    scenario, base = load_scenario(ROOT / "scenarios" / "ndi-dropouts.yaml",
+                                   "{simulation_duration: 8.0}")
+    result = run(scenario=scenario, base_dir=base)
+    return write_replay(result, scenario, tmp_path_factory.mktemp("replay") / "replay.html")
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """One headless Chromium for the module's pages."""
+    _require_chromium()
+    with HeadlessChromium(1024, 768) as chromium:
+        yield chromium
+
+
+def test_obstacle_colour_is_in_the_hue_band():
+    # The check below looks for this hue; keep the two in step.
+    r, g, b = OBSTACLE_RGBA[:3]
+    hue = 60.0 * ((g - b) / (r - b))  # red is the largest channel, blue the smallest
+    assert OBSTACLE_HUE[0] <= hue <= OBSTACLE_HUE[1]
+
+
+def test_replay_renders_without_errors(replay, browser, tmp_path):
+    capture = capture_replay(replay, browser=browser)
+    (tmp_path / "replay.png").write_bytes(capture.png)
+    assert capture.loaded
+    assert capture.errors == []
+    assert distinct_colours(capture.png) > BLANK_COLOURS  # a shaded 3-D scene, not a blank page
+    assert hue_fraction(capture.png, OBSTACLE_HUE) > 0.01  # the obstacles are on screen
+
+
+def test_a_truncated_replay_fails_the_same_checks(replay, browser, tmp_path):
+    broken = tmp_path / "truncated.html"
+    text = replay.read_text()
+    broken.write_text(text[: len(text) // 2])  # cut inside Meshcat's inlined JavaScript
+    capture = capture_replay(broken, timeout=3.0, browser=browser)
+    # Chromium does not run a script cut off at the end of the file: no scene, a blank page.
+    assert not capture.loaded
+    assert capture.errors == ["the replay's Meshcat scene did not load within 3 s"]
+    assert hue_fraction(capture.png, OBSTACLE_HUE) == 0.0
+    assert distinct_colours(capture.png) < BLANK_COLOURS
+
+
+def test_a_javascript_error_is_caught(replay, browser, tmp_path):
+    broken = tmp_path / "syntax-error.html"
+    text = replay.read_text()
+    marker = "viewer.animate = function() {"
+    assert marker in text
+    broken.write_text(text.replace(marker, marker + "{", 1))  # one unbalanced brace
+    capture = capture_replay(broken, timeout=3.0, browser=browser)
+    assert any(e.startswith("SyntaxError") for e in capture.errors), capture.errors
+    assert not capture.loaded
