@@ -57,8 +57,8 @@ ARROW_FULL_WIDTH_LENGTH = 0.04
 TRAIL_CHUNK_S = 1.0
 #: Points of the trail per second of run [1/s].
 TRAIL_POINTS_PER_S = 15.0
-#: Width of the path and trail ribbons [m].
-RIBBON_WIDTH = 0.012
+#: Width of the path and trail ribbons, per metre of the field's larger side [m/m].
+RIBBON_WIDTH_PER_M = 0.006
 
 OBSTACLE_RGBA = (0.80, 0.33, 0.20, 1.0)
 FLOOR_RGBA = (0.88, 0.85, 0.76, 1.0)
@@ -306,6 +306,8 @@ class ReplayScene:
         # Lines and ribbons lie just above the water surface so they stay bright.
         self.water_level = self.hull_radius if self.water else 0.0
         self.line_z = self.water_level + 0.004
+        x0, y0, x1, y1 = spec.bounds
+        self.ribbon_width = RIBBON_WIDTH_PER_M * max(x1 - x0, y1 - y0)
         self._trail_pieces = 0
 
     # static parts
@@ -345,7 +347,7 @@ class ReplayScene:
         from pydrake.geometry import Cylinder
         from pydrake.math import RigidTransform
 
-        ribbon = ribbon_mesh(np.asarray(waypoints), 1.5 * RIBBON_WIDTH, self.line_z)
+        ribbon = ribbon_mesh(np.asarray(waypoints), 1.5 * self.ribbon_width, self.line_z)
         if ribbon is not None:
             self.meshcat.SetTriangleMesh(f"{ROOT_PATH}/path", *ribbon, _rgba(PATH_RGBA))
         for k, (x, y) in enumerate(np.asarray(targets).reshape(-1, 2)):
@@ -390,7 +392,7 @@ class ReplayScene:
 
     def add_trail_piece(self, points: np.ndarray, visible_from: float | None = None) -> None:
         """One piece of the travelled trail; in a recording, hidden until ``visible_from`` [s]."""
-        ribbon = ribbon_mesh(points, RIBBON_WIDTH, self.line_z + 0.002)
+        ribbon = ribbon_mesh(points, self.ribbon_width, self.line_z + 0.002)
         if ribbon is None:
             return
         path = f"{ROOT_PATH}/trail/{self._trail_pieces}"
