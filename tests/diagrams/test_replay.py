@@ -249,3 +249,10 @@ def test_occlusion_zones_and_targets_are_drawn(textbook_map):
     assert "/amphisphere/targets/2" not in found
     plain = objects(decode(replay_html(synthetic_run(textbook_map, 1.0), water_scenario())))
     assert not any(p.startswith("/amphisphere/targets") for p in plain)
+
+
+def test_targets_of_a_mission_map_are_drawn(textbook_map):
+    mission = textbook_map.with_changes(targets=((0.2, 0.2), (1.9, 1.9)))
+    found = objects(decode(replay_html(synthetic_run(mission, 1.0), water_scenario())))
+    assert {"/amphisphere/targets/0", "/amphisphere/targets/1"} <= set(found)
+    assert "/amphisphere/targets/2" not in found
