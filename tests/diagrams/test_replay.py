@@ -193,7 +193,7 @@ def test_jet_arrows_are_zero_length_at_zero_thrust():
 def test_jet_arrow_geometry_by_hand():
     # Jet 2 sits at body angle 135 deg on the 0.14 m hull and pushes along +toe = 15 deg,
     # so its water leaves along 195 deg. Half thrust: half of the 0.2 m arrow.
-    jets = JetParameters()
+    jets = JetParameters(toe_angle_deg=15.0)
     starts, ends = jet_arrows((1.0, 2.0, 0.0), [0.0, 0.25, 0.0, 0.0], jets, 0.14)
     c, s = math.cos(math.radians(135)), math.sin(math.radians(135))
     assert starts[1] == pytest.approx([1.0 + 0.14 * c, 2.0 + 0.14 * s])
