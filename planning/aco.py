@@ -84,6 +84,13 @@ class AcoParameters:
             this many iterations. Ours: 50.
         step_length: division length of eq. 3 [m] (the paper's second "alpha").
             Ours: 0.05 m (2.5 % of the paper's field).
+        batched: move the ants of one link together (ours; default False, the
+            paper's order). All ants on a link choose from the pheromone as it
+            stood when they reached it, and the local update (eq. 9) of a point
+            chosen c times is applied at once, as its c-fold composition
+            tau <- (1 - rho)^c tau + (1 - (1 - rho)^c) tau0. Same random draws,
+            vectorised over the ants: faster per iteration, slightly different
+            colonies (``scripts/bench_aco.py`` measures both).
 
     Q and step_length were chosen from a small sweep (Q in {1, 0.01} m, step in
     {0.01, 0.02, 0.05} m) on the two reference maps and 12 seeded random maps;
@@ -101,6 +108,7 @@ class AcoParameters:
     iterations: int = 100
     stall_iterations: int = 50
     step_length: float = 0.05
+    batched: bool = False
 
     def __post_init__(self) -> None:
         def number(name: str) -> float:
@@ -129,6 +137,8 @@ class AcoParameters:
         integer("ants", 1)
         integer("iterations", 1)
         integer("stall_iterations", 1)
+        if not isinstance(self.batched, bool):
+            raise ParameterError(f"batched: expected true or false, got {self.batched!r}")
 
     @classmethod
     def from_options(cls, options: dict[str, Any]) -> "AcoParameters":
@@ -238,6 +248,37 @@ def roulette(weights: np.ndarray, draw: float) -> int:
     return min(int(draw * len(c)), len(c) - 1)
 
 
+def roulette_rows(weights: np.ndarray, draws: np.ndarray) -> np.ndarray:
+    """:func:`roulette` for each row of ``weights`` (ants x points) with its own draw."""
+    c = np.cumsum(weights, axis=1)
+    total = c[:, -1]
+    n = weights.shape[1]
+    chosen = np.minimum(np.sum(c <= (draws * total)[:, None], axis=1), n - 1)
+    bad = ~((total > 0) & np.isfinite(total))
+    if np.any(bad):
+        chosen[bad] = np.minimum((draws[bad] * n).astype(int), n - 1)
+    return chosen
+
+
+def _batched_choice(tau_i: np.ndarray, eta_rows: np.ndarray, p: AcoParameters,
+                    feedback: np.ndarray | None, draws: np.ndarray) -> np.ndarray:
+    """Every ant's point on one link from the same pheromone, then the local updates at once.
+
+    ``eta_rows`` is eta^beta from each ant's previous point (ants x points). A point
+    chosen c times gets c applications of eq. 9: (1 - rho)^c tau + (1 - (1 - rho)^c) tau0.
+    Updates ``tau_i`` in place; returns the chosen indices.
+    """
+    w = (tau_i if p.alpha == 1 else np.power(tau_i, p.alpha))[None, :] * eta_rows
+    if feedback is not None:
+        w = w * feedback[None, :]
+    chosen = roulette_rows(w, draws)
+    counts = np.bincount(chosen, minlength=len(tau_i))
+    keep = np.power(1.0 - p.rho, counts)
+    tau_i *= keep
+    tau_i += (1.0 - keep) * p.tau0
+    return chosen
+
+
 def optimise_route(
     graph: MaklinkGraph,
     route: list[int],
@@ -309,6 +350,10 @@ def optimise_route(
         for i in range(d):
             tau_i, eta_i = tau[i], eta_beta[i]
             feedback = neg[i] if improved else None
+            if p.batched:
+                choice[:, i] = _batched_choice(tau_i, eta_i[at], p, feedback, draws[i])
+                at = choice[:, i]
+                continue
             for k in range(m):
                 j = roulette(transition_weights(tau_i, eta_i[at[k]], p.alpha, feedback),
                              draws[i, k])

@@ -6,18 +6,26 @@ Targets: the improved ACO's median final length over the seeds within 0.5 % of
 the exact optimum, and a median planning time (map -> MAKLINK -> Dijkstra ->
 improved ACO at the default iterations) of at most 100 ms. Writes
 DIR/bench_aco.json and prints a short table of the stage times.
+
+It also compares the paper's sequential order of ants with the batched option
+(``planner.aco.batched``), for both optimisers on the same seeds, timed
+interleaved on the same route: the time per iteration and the final length
+over the exact optimum (median and max). The JSON has them under ``batched``.
 """
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
 
+from planning.aco import AcoParameters, optimise_route
 from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json
-from planning.maps import load_map
-from planning.planners import plan
+from planning.maklink import build_maklink_graph
+from planning.maps import build_configuration_space, load_map
+from planning.planners import dijkstra_route, plan
 from planning.reproduction import stage_times
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,13 +53,47 @@ def main(argv=None) -> int:
         "median_stage_times_s": medians,
         "target_total_s": 0.100,
     }
+    result["batched"] = compare_batched(spec, exact, args.seeds)
     atomic_write_json(Path(args.out) / "bench_aco.json", result)
     print(f"{'stage':<10} {'median [ms]':>12}")
     for k, v in medians.items():
         print(f"{k.removesuffix('_s'):<10} {1000 * v:>12.2f}")
     print(f"median length {result['median_length_m']:.4f} m, ratio to exact {ratio:.4f} "
           f"(target <= 1.005); median total {1000 * medians['total_s']:.1f} ms (target <= 100)")
+    print(f"\n{'optimiser':<14} {'order':<11} {'ms/iteration':>13} {'median/exact':>13} "
+          f"{'max/exact':>10}")
+    for name, entry in result["batched"].items():
+        for order in ("sequential", "batched"):
+            e = entry[order]
+            print(f"{name:<14} {order:<11} {1000 * e['median_iteration_s']:>13.3f} "
+                  f"{e['median_ratio_to_exact']:>13.4f} {e['max_ratio_to_exact']:>10.4f}")
+        print(f"{name:<14} batched is {entry['speedup_per_iteration']:.2f}x faster per iteration")
     return 0
+
+
+def compare_batched(spec, exact: float, seeds: int) -> dict:
+    """Sequential vs batched ants on the map's Dijkstra route, interleaved per seed."""
+    graph = build_maklink_graph(build_configuration_space(spec))
+    route, _ = dijkstra_route(graph)
+    out = {}
+    for name, improved in (("aco", False), ("improved-aco", True)):
+        per = {"sequential": ([], []), "batched": ([], [])}
+        for seed in range(seeds):
+            for order in (("sequential", "batched") if seed % 2 == 0
+                          else ("batched", "sequential")):
+                parameters = AcoParameters(batched=order == "batched")
+                t0 = time.perf_counter()
+                r = optimise_route(graph, route, parameters, improved=improved, seed=seed)
+                per[order][0].append((time.perf_counter() - t0) / r.iterations_run)
+                per[order][1].append(r.length / exact)
+        entry = {order: {"median_iteration_s": float(np.median(times)),
+                         "median_ratio_to_exact": float(np.median(ratios)),
+                         "max_ratio_to_exact": float(np.max(ratios))}
+                 for order, (times, ratios) in per.items()}
+        entry["speedup_per_iteration"] = (entry["sequential"]["median_iteration_s"]
+                                          / entry["batched"]["median_iteration_s"])
+        out[name] = entry
+    return out
 
 
 if __name__ == "__main__":
