@@ -5,21 +5,24 @@ A scenario is read with ``pydrake.common.yaml.yaml_load_typed`` into the
 top. Unknown keys and wrong types are refused; every parameter dataclass is then
 validated again (their checks run on construction, which the loader bypasses).
 
-Subsystem kinds (an ablation is a YAML edit):
+Subsystem kinds (an ablation is a YAML edit; every kind is an entry of the slot's
+registry in :mod:`diagrams.registry`, where users register their own):
 
-- ``planner.kind``: any planner name of ``planning.planners.PLANNERS``;
+- ``planner.kind``: any planner name of ``planning.planners.planner_names()``;
 - ``plant.kind``: ``water`` (hydrodynamic sphere) or ``land`` (crawling);
 - ``sensor.kind``: ``ndi`` (noisy, sampled, delayed, may drop out) or ``ideal``;
 - ``controller.kind``: ``los`` (line-of-sight waypoint controller);
 - ``current.kind``: ``none``, ``constant`` or ``sinusoidal``.
 
-Robot radius: ``map.robot_radius`` (from the map file unless overridden here) is
-the radius of the robot's footprint, used both to inflate the map for planning
-and to judge clearance. The paper plans for a point (radius 0). The hydrodynamic
-hull radius is ``plant.sphere.radius``, a separate physical parameter.
-``planner.safety_margin`` adds a margin for planning only, so the tracking
-error has room; with a margin, a map's given ``free_links`` (drawn for the
-uninflated map) are not used.
+Robot radius: the hull (``plant.sphere.radius``, 0.14 m) is what collides. By
+default (``planner.plan_for_hull: true``) the map's ``robot_radius`` is raised
+to the hull radius when it is smaller, so the planner keeps the whole hull
+clear; ``planner.safety_margin`` then goes on top, for planning only, so the
+tracking error has room. With ``plan_for_hull: false`` a scenario plans on the
+map's own radius (the paper plans for a point, radius 0); the summary still
+judges ``collided`` and ``hull_clearance_m`` on the hull, so the overlap shows.
+Whenever the radius grows, a map's given ``free_links`` (drawn for the
+uninflated map) are replaced by our own.
 """
 
 
@@ -34,10 +37,11 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
+from diagrams.errors import ScenarioError
+from diagrams.registry import check_kind
 from planning.aco import AcoParameters
 from planning.io import read_text
 from planning.maps import MapSpec, load_map, parse_map
-from planning.planners import PLANNERS
 from systems.allocation import JetParameters
 from systems.guidance import ControllerParameters
 from systems.hydrodynamics import SphereParameters
@@ -45,17 +49,10 @@ from systems.land_plant import LandParameters
 from systems.ndi_sensor import NdiParameters
 from systems.water_current import CurrentParameters
 
-PLANT_KINDS = ("water", "land")
-SENSOR_KINDS = ("ndi", "ideal")
-CONTROLLER_KINDS = ("los",)
 INTEGRATION_SCHEMES = (
     "bogacki_shampine3", "explicit_euler", "implicit_euler", "radau1", "radau3",
     "runge_kutta2", "runge_kutta3", "runge_kutta5", "semi_explicit_euler", "velocity_implicit_euler",
 )
-
-
-class ScenarioError(ValueError):
-    """A scenario file or override is malformed or out of range."""
 
 
 @dataclasses.dataclass
@@ -74,8 +71,12 @@ class MapSection:
 
 @dataclasses.dataclass
 class PlannerSection:
-    kind: str = "improved-aco"  # a planner name (see planning.planners.PLANNERS)
-    safety_margin: float = 0.0  # extra inflation for planning only [m]
+    kind: str = "improved-aco"  # a planner name (see planning.planners.planner_names())
+    safety_margin: float = 0.0  # extra inflation for planning only, on top of the radius [m]
+    # Raise the map's robot_radius to the hull radius (plant.sphere.radius) when smaller.
+    # False plans on the map's own radius (the paper's point robot); collisions are
+    # still judged for the hull.
+    plan_for_hull: bool = True
     aco: AcoParameters = dataclasses.field(default_factory=AcoParameters)  # ant colonies
 
 
@@ -141,15 +142,10 @@ def validate(scenario: Scenario) -> Scenario:
         ScenarioError: naming the field and the problem.
     """
     s = scenario
-    if s.planner.kind not in PLANNERS:
-        raise ScenarioError(f"planner.kind: unknown kind {s.planner.kind!r}; "
-                            f"choose from {', '.join(PLANNERS)}")
-    for section, kinds in (("plant", PLANT_KINDS), ("sensor", SENSOR_KINDS),
-                           ("controller", CONTROLLER_KINDS)):
-        kind = getattr(s, section).kind
-        if kind not in kinds:
-            raise ScenarioError(f"{section}.kind: unknown kind {kind!r}; "
-                                f"choose from {', '.join(kinds)}")
+    if not isinstance(s, Scenario):
+        raise ScenarioError(f"scenario: expected a Scenario, got {type(s).__name__}")
+    for slot in ("planner", "plant", "sensor", "controller", "current"):
+        check_kind(slot, getattr(s, slot).kind)
     for name in ("simulation_duration", "log_period"):
         value = getattr(s, name)
         if not math.isfinite(value) or value <= 0:
@@ -298,6 +294,20 @@ def resolve_map(section: MapSection, base: Path) -> MapSpec:
     if section.free_links is not None and not section.ignore_free_links:
         data["free_links"] = section.free_links
     return parse_map(data, source="map")
+
+
+def footprint_map(spec: MapSpec, hull_radius: float, plan_for_hull: bool = True) -> MapSpec:
+    """The map with its robot_radius raised to the hull radius [m] when smaller (given links dropped).
+
+    Returns ``spec`` unchanged when ``plan_for_hull`` is false or the radius is already
+    at least the hull's.
+
+    Raises:
+        MapError: when the hull does not fit (start or goal too close to an obstacle or wall).
+    """
+    if not plan_for_hull or spec.robot_radius >= hull_radius:
+        return spec
+    return spec.with_changes(robot_radius=hull_radius, free_links=None)
 
 
 def planning_map(spec: MapSpec, safety_margin: float) -> MapSpec:
