@@ -13,6 +13,7 @@ from planning.errors import PlanningError
 from planning.maklink import build_maklink_graph
 from planning.maps import MapSpec, build_configuration_space, path_clearance, path_collides
 from planning.planners import dijkstra_route, plan
+from planning.polish import polish
 from planning.random_maps import random_map
 from planning.reproduction import stage_times
 
@@ -39,46 +40,18 @@ def random_suite(counts=(5, 10, 20, 30, 40), seeds=(0, 1, 2), radii=(0.0, 0.03)
     return suite
 
 
-def route_optimum(graph, route: list[int], sweeps: int = 500) -> tuple[np.ndarray, float]:
+def route_optimum(graph, route: list[int]) -> tuple[np.ndarray, float]:
     """The shortest walk S -> P_1(Gamma_1) -> ... -> P_d(Gamma_d) -> T with Gamma_i in [0, 1].
 
     This is what a perfect optimiser of the paper's solution space (one point
-    anywhere on each link of the Dijkstra route) would reach: the length is
-    convex in the Gammas, so coordinate descent, each coordinate minimised by
-    ternary search, converges to the optimum. Returns (path [m], length [m]).
+    anywhere on each link of the Dijkstra route) would reach: the polish of
+    :mod:`planning.polish` (the exact funnel; convex descent where the route only
+    touches a link). Returns (path [m], length [m]).
     """
     start = np.asarray(graph.nodes[graph.start_node], dtype=float)
     goal = np.asarray(graph.nodes[graph.goal_node], dtype=float)
-    links = [graph.links[k] for k in route]
-    p0 = np.array([link.p0 for link in links]).reshape(-1, 2)
-    d = np.array([np.subtract(link.p1, link.p0) for link in links]).reshape(-1, 2)
-    gamma = np.full(len(links), 0.5)
-
-    def point(i: int, g: float) -> np.ndarray:
-        return p0[i] + g * d[i]
-
-    def total() -> float:
-        pts = np.vstack([start, p0 + gamma[:, None] * d, goal])
-        return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
-
-    best = total()
-    for _ in range(sweeps):
-        for i in range(len(links)):
-            a = start if i == 0 else point(i - 1, gamma[i - 1])
-            b = goal if i == len(links) - 1 else point(i + 1, gamma[i + 1])
-            lo, hi = 0.0, 1.0
-            for _ in range(60):  # ternary search on a convex function of one variable
-                m1, m2 = lo + (hi - lo) / 3, hi - (hi - lo) / 3
-                f1 = np.linalg.norm(point(i, m1) - a) + np.linalg.norm(point(i, m1) - b)
-                f2 = np.linalg.norm(point(i, m2) - a) + np.linalg.norm(point(i, m2) - b)
-                lo, hi = (lo, m2) if f1 <= f2 else (m1, hi)
-            gamma[i] = 0.5 * (lo + hi)
-        length = total()
-        if best - length < 1e-12:
-            best = min(best, length)
-            break
-        best = length
-    return np.vstack([start, p0 + gamma[:, None] * d, goal]), best
+    polished = polish([graph.links[k] for k in route], start, goal)
+    return polished.path, polished.length
 
 
 def evaluate(spec: MapSpec, planners, aco_seeds: int) -> dict[str, Any]:
