@@ -18,10 +18,17 @@ def test_fast_marching_matches_snells_closed_form():
 
 
 def test_snell_map_puts_the_goal_on_snells_ray():
-    speeds = RobotSpeeds(0.05, 0.10, 2.0)
+    speeds = RobotSpeeds(0.06, 0.10, 2.0)
     spec, best, (x, y) = snell_map(speeds)
     s, g = spec.start, spec.goal
     sin1 = (x - s[0]) / ((x - s[0]) ** 2 + (y - s[1]) ** 2) ** 0.5
     sin2 = (g[0] - x) / 0.8
-    assert sin1 / 0.05 == pytest.approx(sin2 / 0.10)
+    assert sin1 / 0.06 == pytest.approx(sin2 / 0.10)
     assert g[1] > 1.0 > s[1]
+
+
+def test_total_internal_reflection_is_refused():
+    from planning.errors import PlanningError
+
+    with pytest.raises(PlanningError, match="total internal reflection"):
+        snell_map(RobotSpeeds(0.05, 0.10, 2.0))
