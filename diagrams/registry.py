@@ -26,7 +26,9 @@ Port contracts (name: size; "abstract" is an N x 2 waypoint array [m]):
   returning an object with ``path`` (N x 2 [m]) and ``length`` [m].
 - plant: input ``jet_thrusts`` (4) [N]; optional input ``current`` (2) [m/s];
   output ``state`` (6): x, y [m], psi [rad], u, v [m/s], r [rad/s]; a method
-  ``set_pose(context, (x, y, psi))`` (subclass :class:`systems.plant_base.PlanarPlant`).
+  ``set_pose(context, (x, y, psi))`` (subclass :class:`systems.plant_base.PlanarPlant`);
+  optional output ``mode`` (1): 0 land, 1 water (logged, and fed to a controller
+  with a ``mode`` input).
 - sensor: input ``state`` (6); outputs ``measured_pose`` (3) [m, m, rad] and
   ``measurement_valid`` (1) [0/1].
 - controller: inputs ``waypoints`` (abstract), ``measured_pose`` (3),
@@ -50,8 +52,9 @@ from pydrake.systems.framework import DiagramBuilder, PortDataType, System
 from pydrake.systems.primitives import RandomSource
 
 from diagrams.errors import ScenarioError
-from planning.maps import MapSpec
+from planning.maps import MapSpec, water_region
 from planning.planners import planner_names
+from systems.amphibious_plant import AmphibiousPlant
 from systems.ideal_sensor import IdealSensor
 from systems.land_plant import LandPlant
 from systems.ndi_sensor import NdiSensor
@@ -266,6 +269,11 @@ def _land_plant(section, build: BuildContext):
     return LandPlant(section.sphere, section.jets, section.land, build.start_pose)
 
 
+def _amphibious_plant(section, build: BuildContext):
+    return AmphibiousPlant(section.sphere, section.jets, section.land, section.amphibious,
+                           water_region(build.map), build.start_pose)
+
+
 def _ndi_sensor(section, build: BuildContext):
     sensor = NdiSensor(section.ndi)
     period = section.ndi.period
@@ -295,6 +303,7 @@ def _water_current(section, build: BuildContext):
 
 register_plant("water", _water_plant)
 register_plant("land", _land_plant)
+register_plant("amphibious", _amphibious_plant)
 register_sensor("ndi", _ndi_sensor)
 register_sensor("ideal", _ideal_sensor)
 register_controller("los", _los_controller)

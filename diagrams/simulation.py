@@ -35,7 +35,7 @@ from planning.maps import MapSpec
 from systems.guidance import cross_track_distance
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "psi", "u", "v", "r", "x_meas", "y_meas", "psi_meas",
-                      "valid", "jet_1", "jet_2", "jet_3", "jet_4")
+                      "valid", "jet_1", "jet_2", "jet_3", "jet_4", "mode")
 
 
 @dataclasses.dataclass
@@ -115,7 +115,9 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
                        ("measured_pose", sensor.GetOutputPort("measured_pose")),
                        ("measurement_valid", sensor.GetOutputPort("measurement_valid")),
                        ("jet_thrusts", controller.GetOutputPort("jet_thrusts")),
-                       ("status", controller.GetOutputPort("status"))):
+                       ("status", controller.GetOutputPort("status")),
+                       *((("mode", plant.GetOutputPort("mode")),)
+                         if plant.HasOutputPort("mode") else ())):
         logger = LogVectorOutput(port, builder, s.log_period)
         logger.set_name(f"{name}_log")
         loggers[name] = logger
@@ -159,6 +161,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
     simulator = Simulator(diagram)
     ApplySimulatorConfig(s.simulator_config, simulator)
     context = simulator.get_mutable_context()
+    if s.simulator_config.use_error_control:  # witness functions isolate to this accuracy
+        context.SetAccuracy(s.simulator_config.accuracy)
     diagram.SetRandomContext(context, RandomGenerator(s.random_seed))
 
     # Plan (the planner's initialisation event), then face the first waypoint.
@@ -202,7 +206,9 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
     valid = logs["measurement_valid"].data()[:, :n].T
     thrusts = logs["jet_thrusts"].data()[:, :n].T
     status = logs["status"].data()[:, :n].T
-    trajectory = np.column_stack([t, state, measured, valid, thrusts])
+    mode = (logs["mode"].data()[0, :n] if "mode" in logs
+            else np.full(n, np.nan))  # 0 land, 1 water; NaN for a plant without a mode port
+    trajectory = np.column_stack([t, state, measured, valid, thrusts, mode])
 
     spec = built.map
     xy = state[:, :2]
@@ -227,6 +233,9 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
         "travelled_length_m": float(np.sum(np.linalg.norm(np.diff(
             np.vstack([xy, final_xy]), axis=0), axis=1))),
         "max_cross_track_error_m": float(np.max(cross_track)),
+        "planned_travel_time_s": float(getattr(plan_result, "travel_time_s", math.nan)),
+        "planned_crossings": int(getattr(plan_result, "crossings", 0)),
+        **_terrain_summary(t, mode, plant, plant.GetMyContextFromRoot(context), time_to_goal),
         "sim_time_s": float(sim_time),
         "wall_time_s": float(wall),
         "real_time_factor": float(sim_time / wall) if wall > 0 else math.inf,
@@ -242,6 +251,25 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
         "dropout_fraction": float(1.0 - np.mean(valid)) if len(valid) else 0.0,
     }
     return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec)
+
+
+def _terrain_summary(t: np.ndarray, mode: np.ndarray, plant, plant_context,
+                     time_to_goal: float | None) -> dict[str, Any]:
+    """Crossings and the time spent on land and in water (until the goal, or the end) [s]."""
+    end = time_to_goal if time_to_goal is not None else (float(t[-1]) if len(t) else 0.0)
+    if callable(getattr(plant, "crossings", None)):
+        crossings = plant.crossings(plant_context)
+    else:
+        known = mode[np.isfinite(mode)]
+        crossings = int(np.count_nonzero(np.diff(known))) if len(known) else 0
+    if len(t) < 2 or not np.all(np.isfinite(mode)):
+        return {"crossings": crossings, "time_on_land_s": None, "time_in_water_s": None}
+    # Each log sample's mode holds until the next sample.
+    dt = np.diff(np.minimum(np.append(t, end), end))
+    wet = mode > 0.5
+    return {"crossings": int(crossings),
+            "time_on_land_s": float(np.sum(dt[~wet])),
+            "time_in_water_s": float(np.sum(dt[wet]))}
 
 
 def summary_line(summary: dict[str, Any]) -> str:

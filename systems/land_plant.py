@@ -59,9 +59,13 @@ class LandPlant(PlanarPlant):
         output_ports:
         - state
         - pose
+        - mode
 
-    ``state`` (6) is (x, y, psi, u, v = 0, r); ``pose`` (3) is (x, y, psi).
+    ``state`` (6) is (x, y, psi, u, v = 0, r); ``pose`` (3) is (x, y, psi); ``mode`` (1) is
+    always 0 (land).
     """
+
+    MODE = 0.0  # land
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters, land: LandParameters,
                  initial_pose=(0.0, 0.0, 0.0)):

@@ -5,6 +5,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 
 class PlanarPlant(LeafSystem):
+    MODE: float | None = None  # constant terrain of the plant: 0 land, 1 water
+
     """Base of WaterPlant and LandPlant: the same input and output ports.
 
     .. pydrake_system::
@@ -15,6 +17,11 @@ class PlanarPlant(LeafSystem):
         output_ports:
         - state
         - pose
+        - mode
+
+    ``mode`` (1) is the terrain the plant moves in: 0 land, 1 water. A subclass
+    sets the class attribute ``MODE`` to its constant mode, or leaves it None and
+    declares its own ``mode`` port (the hybrid :class:`AmphibiousPlant`).
 
     Subclasses hold ``num_states`` continuous states whose first three are
     (x, y, psi), and map them to the 6-vector (eta, nu) in :meth:`state_vector`.
@@ -35,6 +42,10 @@ class PlanarPlant(LeafSystem):
                                                         prerequisites_of_calc=ticket)
         self._pose_port = self.DeclareVectorOutputPort("pose", 3, self._calc_pose,
                                                        prerequisites_of_calc=ticket)
+        if self.MODE is not None:
+            self._constant_mode_port = self.DeclareVectorOutputPort(
+                "mode", 1, lambda context, output: output.SetFromVector([self.MODE]),
+                prerequisites_of_calc={self.nothing_ticket()})
 
     def _rest(self, pose) -> np.ndarray:
         x = np.zeros(self._num_states)

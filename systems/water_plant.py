@@ -25,16 +25,19 @@ class WaterPlant(PlanarPlant):
         output_ports:
         - state
         - pose
+        - mode
 
     ``jet_thrusts`` (4) are the commanded thrusts [N]; ``current`` (2) is the
     world-frame water velocity [m/s], zero when unconnected. ``state`` (6) is
-    (eta, nu), ``pose`` (3) is eta.
+    (eta, nu), ``pose`` (3) is eta, ``mode`` (1) is always 1 (water).
 
     Args:
         sphere: hull parameters.
         jets: jet geometry and limits.
         initial_pose: default (x, y, psi) [m, m, rad].
     """
+
+    MODE = 1.0  # water
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters,
                  initial_pose=(0.0, 0.0, 0.0)):
