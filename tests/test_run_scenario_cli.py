@@ -31,7 +31,7 @@ def test_writes_the_four_files(tmp_path):
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0]
     assert header == ",".join(TRAJECTORY_COLUMNS)
     data = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
-    assert data.shape == (201, 15) and data[0, 0] == 0.0 and data[-1, 0] == pytest.approx(4.0)
+    assert data.shape == (201, 16) and data[0, 0] == 0.0 and data[-1, 0] == pytest.approx(4.0)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert SUMMARY_KEYS <= set(summary)
     assert summary["seed"] == 4 and summary["sensor"] == "ideal"
@@ -72,3 +72,30 @@ def test_bad_scenarios_exit_2_with_one_line(tmp_path, case):
 def test_missing_scenario_file(tmp_path):
     out = run(tmp_path / "none.yaml", "--out", tmp_path)
     assert out.returncode == 2 and "scenario file not found" in out.stderr
+
+
+@pytest.mark.parametrize("text, field", [
+    ("{plant: {kind: amphibious, amphibious: {crossing_time: -1.0}}}", "plant.amphibious.crossing_time"),
+    ("{plant: {kind: amphibious, amphibious: {crossing_speed_fraction: 2.0}}}",
+     "plant.amphibious.crossing_speed_fraction"),
+    ("{map: {water: [[[0, 0], [1, 1], [1, 0], [0, 1]]]}}", "water[0]"),
+])
+def test_bad_amphibious_scenarios_exit_2_naming_the_field(tmp_path, text, field):
+    beach = ROOT / "scenarios" / "amphibious-beach.yaml"
+    if text.startswith("{map"):  # inline map fields: replace the file with an inline map
+        text = ("{map: {file: '', bounds: [0, 0, 2, 2], obstacles: [], start: [0.5, 0.5], "
+                "goal: [1.5, 1.5], water: [[[0, 0], [1, 1], [1, 0], [0, 1]]]}}")
+    out = run(beach, "--out", tmp_path, "--scenario_text", text)
+    assert out.returncode == 2
+    assert field in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_amphibious_trajectory_has_the_mode_column(tmp_path):
+    beach = ROOT / "scenarios" / "amphibious-beach.yaml"
+    out = run(beach, "--out", tmp_path, "--scenario_text", "{simulation_duration: 2.0}")
+    assert out.returncode == 0, out.stderr
+    data = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
+    assert TRAJECTORY_COLUMNS[-1] == "mode" and np.all(data[:, -1] == 0)  # still on the sand
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert {"crossings", "time_on_land_s", "time_in_water_s", "planned_travel_time_s"} <= set(summary)
+    assert summary["crossings"] == 0 and summary["planned_travel_time_s"] > 0

@@ -14,6 +14,7 @@ from planning.planners import PLANNERS
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
 PAPER = [p for p in SCENARIOS if "paper" in p.stem]
+AMPHIBIOUS = [p for p in SCENARIOS if p.stem.startswith("amphibious")]
 GOLDENS = json.loads((ROOT / "tests" / "diagrams" / "goldens" / "summaries.json").read_text())
 # Tolerances of the regression goldens: behaviour changes beyond these fail loudly.
 TOLERANCE = {
@@ -22,16 +23,21 @@ TOLERANCE = {
     "final_position_error_m": 0.005,  # [m]
     "min_clearance_m": 0.005,  # [m]
     "hull_clearance_m": 0.005,  # [m]
+    "jet_saturation_fraction": 0.03,  # [-]
+    "tracking_lost_s": 0.1,  # [s]
     "planned_length_m": 0.002,  # [m]
     "travelled_length_m": 0.01,  # [m]
     "max_cross_track_error_m": 0.005,  # [m]
+    "planned_travel_time_s": 0.05,  # [s]
+    "time_on_land_s": 0.5,  # [s]
+    "time_in_water_s": 0.5,  # [s]
 }
 
 
 def test_scenarios_are_shipped():
     names = {p.stem for p in SCENARIOS}
     assert {"paper-textbook-water", "paper-experiment-land", "paper-experiment-land-radius",
-            "ndi-dropouts", "water-current"} <= names
+            "ndi-dropouts", "water-current", "amphibious-beach", "amphibious-island"} <= names
     assert set(GOLDENS) == names
 
 
@@ -58,7 +64,21 @@ def test_every_scenario_reaches_the_goal_without_a_hull_collision(full_runs, nam
     s = full_runs[name].summary
     assert s["reached_goal"] and not s["collided"]
     assert s["hull_clearance_m"] >= 0  # the 0.14 m hull, not a point
-    assert s["final_position_error_m"] <= 0.03  # the goal tolerance
+    assert s["final_position_error_m"] <= 0.01  # the goal tolerance is 5 mm
+
+
+@pytest.mark.parametrize("name", [p.stem for p in PAPER if "land" in p.stem])
+def test_land_runs_stop_at_the_goal(full_runs, name):
+    # Issue 8: the crawler stopped 27-29 mm short (cruise above the 0.08 m/s gait limit,
+    # braking at the 30 mm circle's edge).
+    assert full_runs[name].summary["final_position_error_m"] <= 0.010
+
+
+def test_paper_water_jets_mostly_unsaturated(full_runs):
+    # Issue 8: with a 15 deg toe and K_V = 15 a jet sat at T_max in 63 % of the ticks.
+    s = full_runs["paper-textbook-water"].summary
+    assert s["jet_saturation_fraction"] <= 0.25
+    assert s["max_cross_track_error_m"] <= 0.0771  # no worse than before (77.1 mm)
 
 
 @pytest.mark.parametrize("name", [p.stem for p in PAPER])
@@ -112,3 +132,47 @@ def test_every_kind_swaps_in(planner, plant, sensor):
     summary = run(scenario=scenario, base_dir=base).summary
     assert (summary["planner"], summary["plant"], summary["sensor"]) == (planner, plant, sensor)
     assert summary["sim_time_s"] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("name, crossings", [("amphibious-beach", 1), ("amphibious-island", 2)])
+def test_amphibious_scenarios_reach_the_goal_in_about_the_planned_time(full_runs, name,
+                                                                        crossings):
+    result = full_runs[name]
+    s = result.summary
+    assert s["plant"] == "amphibious" and s["sensor"] == "ndi"
+    assert s["reached_goal"] and not s["collided"] and s["hull_clearance_m"] > 0
+    assert s["crossings"] == s["planned_crossings"] == crossings
+    # The target of issue 11: the travelled time within 20 % of the planned travel time.
+    assert abs(s["time_to_goal_s"] / s["planned_travel_time_s"] - 1) <= 0.20
+    assert s["time_on_land_s"] + s["time_in_water_s"] == pytest.approx(s["time_to_goal_s"],
+                                                                        abs=0.05)
+    assert s["time_on_land_s"] > 0 and s["time_in_water_s"] > 0
+
+
+@pytest.mark.parametrize("name", [p.stem for p in AMPHIBIOUS])
+def test_amphibious_mode_log_switches_at_the_shoreline(full_runs, name):
+    from planning.maps import water_region
+    from systems.amphibious import Shoreline
+
+    result = full_runs[name]
+    shore = Shoreline(water_region(result.map))
+    t, xy, mode = result.trajectory[:, 0], result.trajectory[:, 1:3], result.trajectory[:, -1]
+    assert mode[0] == shore.mode_at(*xy[0])  # starts in its terrain (land)
+    switches = np.nonzero(np.diff(mode))[0]
+    assert len(switches) == result.summary["crossings"]
+    for k in switches:  # between two log samples (20 ms apart, at most 0.1 m/s)
+        before, after = shore.signed_distance(*xy[k]), shore.signed_distance(*xy[k + 1])
+        assert before * after <= 0 or min(abs(before), abs(after)) < 1e-3
+        assert (after > 0) == (mode[k + 1] == 1)
+
+
+def test_amphibious_plant_on_a_map_without_water_stays_on_land():
+    path = ROOT / "scenarios" / "paper-experiment-land.yaml"
+    scenario, base = load_scenario(path, "{plant: {kind: amphibious}, simulation_duration: 3.0}")
+    result = run(scenario=scenario, base_dir=base)
+    assert np.all(result.trajectory[:, -1] == 0)
+    s = result.summary
+    assert s["crossings"] == 0 and s["time_in_water_s"] == 0
+    # The robot moves: the gait limit of the land plant bounds its speed.
+    speed = np.hypot(result.trajectory[:, 4], result.trajectory[:, 5])
+    assert 0.01 < speed.max() <= scenario.plant.land.max_speed + 1e-6
