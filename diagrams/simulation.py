@@ -50,7 +50,8 @@ class SimulationDiagram:
     loggers: dict[str, Any]
 
 
-def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> SimulationDiagram:
+def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
+                          meshcat=None) -> SimulationDiagram:
     """Build the closed-loop diagram of a scenario.
 
     Each slot (planner, plant, sensor, controller, current) is filled from its
@@ -60,6 +61,8 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
     Args:
         scenario: from :func:`diagrams.scenario.load_scenario`, or built or changed in Python.
         base_dir: folder for a relative ``map.file``; default the working folder.
+        meshcat: a ``pydrake.geometry.Meshcat`` for the live view (``--meshcat``), or None:
+            then the diagram has no Meshcat work (replays are written from the logs).
 
     Raises:
         ValueError: for a bad map, kind or parameter (MapError, ScenarioError, ...).
@@ -131,6 +134,14 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
         logger.set_name(f"{name}_log")
         loggers[name] = logger
 
+    if meshcat is not None:  # 6. The live view, only when asked for.
+        from diagrams.replay import live_view
+
+        view = add("live_view", live_view(meshcat, spec, s))
+        builder.Connect(plant.GetOutputPort("state"), view.get_state_input_port())
+        builder.Connect(controller.GetOutputPort("jet_thrusts"), view.get_jet_thrusts_input_port())
+        builder.Connect(planner.GetOutputPort("waypoints"), view.get_waypoints_input_port())
+
     diagram = builder.Build()
     diagram.set_name("amphisphere")
     return SimulationDiagram(diagram, s, spec, systems, loggers)
@@ -162,10 +173,13 @@ def signed_clearance(spec: MapSpec, xy: np.ndarray, radius: float) -> np.ndarray
     return d - radius
 
 
-def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult:
-    """Build and simulate a scenario until the goal is reached or the duration ends."""
+def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> SimulationResult:
+    """Build and simulate a scenario until the goal is reached or the duration ends.
+
+    ``meshcat``: show the run live there (see :func:`MakeSimulationDiagram`).
+    """
     # Build the diagram and a context seeded from the scenario's one seed.
-    built = MakeSimulationDiagram(scenario, base_dir)
+    built = MakeSimulationDiagram(scenario, base_dir, meshcat)
     diagram, s = built.diagram, scenario
     simulator = Simulator(diagram)
     ApplySimulatorConfig(s.simulator_config, simulator)
