@@ -49,9 +49,11 @@ Interpretations of the paper, applied consistently:
 
 
 import bisect
+import collections
 import dataclasses
 import itertools
 import math
+import operator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -93,6 +95,13 @@ class AcoParameters:
             this many iterations. Ours: 50.
         step_length: division length of eq. 3 [m] (the paper's second "alpha").
             Ours: 0.05 m (2.5 % of the paper's field).
+        batched: move the ants of one link together (ours; default False, the
+            paper's order). All ants on a link choose from the pheromone as it
+            stood when they reached it, and the local update (eq. 9) of a point
+            chosen c times is applied at once, as its c-fold composition
+            tau <- (1 - rho)^c tau + (1 - (1 - rho)^c) tau0. Same random draws,
+            less work per ant: faster per iteration, slightly different colonies
+            (``scripts/bench_aco.py`` measures both).
 
     Q and step_length were chosen from a small sweep (Q in {1, 0.01} m, step in
     {0.01, 0.02, 0.05} m) on the two reference maps and 12 seeded random maps;
@@ -110,6 +119,7 @@ class AcoParameters:
     iterations: int = 100
     stall_iterations: int = 50
     step_length: float = 0.05
+    batched: bool = False
 
     def __post_init__(self) -> None:
         def number(name: str) -> float:
@@ -140,6 +150,8 @@ class AcoParameters:
         integer("ants", 1, MAX_ANTS)
         integer("iterations", 1, MAX_ITERATIONS)
         integer("stall_iterations", 1, MAX_ITERATIONS)
+        if not isinstance(self.batched, bool):
+            raise ParameterError(f"batched: expected true or false, got {self.batched!r}")
 
     @classmethod
     def from_options(cls, options: dict[str, Any]) -> "AcoParameters":
@@ -265,6 +277,35 @@ def weighted_choice(tau: list[float], eta_beta: list[float], alpha: float,
     return min(int(draw * len(c)), len(c) - 1)
 
 
+def batched_choice(tau: list[float], eta_rows: list[list[float]], alpha: float, rho: float,
+                   tau0: float, feedback: list[float] | None, draws: list[float]) -> list[int]:
+    """Every ant's point on one link from the same pheromone, then the local updates at once.
+
+    Ant k chooses ``weighted_choice(tau, eta_rows[k], alpha, feedback, draws[k])`` with
+    ``tau`` as it stood when the ants reached the link (none sees another's local
+    update). A point chosen c times then gets eq. 9 c times, composed:
+    tau <- (1 - rho)^c tau + (1 - (1 - rho)^c) tau0. Updates ``tau`` in place.
+    """
+    base = tau if alpha == 1 else [t**alpha for t in tau]
+    chosen = []
+    last = len(tau) - 1
+    for eta_beta, draw in zip(eta_rows, draws):
+        if feedback is None:
+            c = list(itertools.accumulate(map(operator.mul, base, eta_beta)))
+        else:
+            c = list(itertools.accumulate(map(operator.mul, map(operator.mul, base, eta_beta),
+                                              feedback)))
+        total = c[-1]
+        if total > 0 and math.isfinite(total):
+            chosen.append(min(bisect.bisect_right(c, draw * total), last))
+        else:
+            chosen.append(min(int(draw * len(c)), last))
+    for j, count in collections.Counter(chosen).items():
+        keep = (1.0 - rho) ** count
+        tau[j] = keep * tau[j] + (1.0 - keep) * tau0
+    return chosen
+
+
 def _step_costs(a: np.ndarray, b: np.ndarray, cost) -> np.ndarray:
     """Cost [m] of each step from a point of ``a`` (k x 2) to one of ``b`` (l x 2): k x l.
 
@@ -363,6 +404,13 @@ def optimise_route(
         draws = rng.random((d, m))
         at = [0] * m  # index of each ant's point on the previous link (S: 0)
         for i in range(d):
+            if p.batched:  # all ants of the link from the same pheromone (AcoParameters.batched)
+                tau_i, eta_i = tau[i].tolist(), eta_lists[i]
+                at = batched_choice(tau_i, [eta_i[k] for k in at], p.alpha, p.rho, p.tau0,
+                                    neg[i].tolist() if improved else None, draws[i].tolist())
+                choice[:, i] = at
+                tau[i][:] = tau_i
+                continue
             # Plain floats in this hot loop: the same arithmetic as transition_weights and
             # roulette (same products, sequential cumulative sum), several times faster.
             tau_i, eta_i = tau[i].tolist(), eta_lists[i]
