@@ -41,7 +41,7 @@ def test_writes_the_files(tmp_path, umask_027):
     assert "paper-textbook-water" in out.stdout
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0]
     assert header == ",".join(CSV_COLUMNS)
-    assert header.startswith("t_s,x_m,y_m,psi_rad,u_m_per_s,") and header.endswith(",jet_4_N")
+    assert header.startswith("t_s,x_m,y_m,psi_rad,u_m_per_s,") and header.endswith(",jet_4_N,mode")
     data = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
     assert data.shape == (201, 16) and data[0, 0] == 0.0 and data[-1, 0] == pytest.approx(4.0)
     for name in ("trajectory.csv", "summary.json", "trajectory.png", "timeseries.png",
