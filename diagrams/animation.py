@@ -34,10 +34,12 @@ def animation_times(duration: float, max_seconds: float = MAX_SECONDS,
     """Simulation times [s] of the clip's frames and the playback speed-up [-].
 
     A run shorter than ``max_seconds`` plays in real time; a longer one is
-    compressed into ``max_seconds``.
+    compressed into ``max_seconds``. The clip has floor(length x fps) frames, the
+    first at the start of the run and the last at its end, so it lasts at most
+    ``max_seconds``.
     """
-    length = min(max_seconds, max(duration, 1.0 / fps))
-    count = max(2, int(math.floor(length * fps)) + 1)
+    length = min(max_seconds, max(duration, 2.0 / fps))
+    count = max(2, int(math.floor(length * fps + 1e-9)))  # count / fps <= max_seconds
     return np.linspace(0.0, duration, count), max(1.0, duration / length)
 
 

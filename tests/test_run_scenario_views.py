@@ -29,8 +29,8 @@ def test_replay_by_default_and_the_animation(tmp_path):
     assert "<script src=" not in html  # self-contained: opens from disk without a server
     assert "<title>amphisphere replay: paper-textbook-water</title>" in html
     gif = Image.open(tmp_path / "trajectory.gif")
-    # A 3 s run plays in real time: 3 s x 12 frames/s + the first frame.
-    assert gif.n_frames == 37
+    # A 3 s run plays in real time: 3 s x 12 frames/s.
+    assert gif.n_frames == 36
     total_ms = 0
     for k in range(gif.n_frames):
         gif.seek(k)
@@ -62,6 +62,23 @@ def test_mp4_without_imageio_ffmpeg_is_a_clear_error(tmp_path):
 def test_clip_length_and_speed_up():
     # A 90 s run is squeezed into 10 s at 12 frames/s (x9); a 4 s run plays as it was.
     times, speedup = animation_times(90.0)
-    assert len(times) == 121 and times[-1] == pytest.approx(90.0) and speedup == pytest.approx(9.0)
+    assert len(times) == 120 and times[-1] == pytest.approx(90.0) and speedup == pytest.approx(9.0)
+    assert len(times) / 12.0 <= MAX_SECONDS
     times, speedup = animation_times(4.0)
-    assert len(times) == 49 and speedup == 1.0
+    assert len(times) == 48 and speedup == 1.0
+
+
+@pytest.mark.skipif(importlib.util.find_spec("imageio_ffmpeg") is None,
+                    reason="mp4 needs imageio-ffmpeg (pip install -e '.[video]')")
+def test_mp4_with_imageio_ffmpeg(tmp_path):
+    import imageio_ffmpeg
+
+    from diagrams.scenario import Scenario
+    from planning.maps import load_map
+    from tests.diagrams.test_replay import synthetic_run
+
+    result = synthetic_run(load_map(ROOT / "data" / "maps" / "textbook-map.yaml"), 30.0)
+    path = write_animation(result, Scenario(), tmp_path / "trajectory.mp4")
+    frames = imageio_ffmpeg.read_frames(str(path))
+    meta = next(frames)
+    assert sum(1 for _ in frames) == 120 and meta["fps"] == 12.0
