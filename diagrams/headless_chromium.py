@@ -245,7 +245,8 @@ def capture_replay(html: str | Path, time_s: float | None = None, width: int = 1
         html: the replay.html file.
         time_s: the animation time to show [s]; None: its last frame.
         width, height: the viewport [px].
-        timeout: for loading the page and its scene [s].
+        timeout: for the scene to appear once the page has loaded [s] (the page's own
+            load may take up to max(timeout, 60) s).
         browser: an open :class:`HeadlessChromium` to reuse (its viewport is kept);
             default: a new one for this page.
 
@@ -259,7 +260,7 @@ def capture_replay(html: str | Path, time_s: float | None = None, width: int = 1
     if browser is None:
         with HeadlessChromium(width, height) as own:
             return capture_replay(html, time_s, timeout=timeout, browser=own)
-    browser.navigate(Path(html).resolve().as_uri(), timeout)
+    browser.navigate(Path(html).resolve().as_uri(), max(timeout, 60.0))
     loaded = bool(browser.evaluate(_WAIT_FOR_REPLAY % int(1000 * timeout), timeout + 5))
     if loaded:
         t = -1.0 if time_s is None else float(time_s)

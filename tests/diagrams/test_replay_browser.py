@@ -94,3 +94,26 @@ def test_a_javascript_error_is_caught(replay, browser, tmp_path):
     capture = capture_replay(broken, timeout=3.0, browser=browser)
     assert any(e.startswith("SyntaxError") for e in capture.errors), capture.errors
     assert not capture.loaded
+
+
+def test_live_view_renders_in_the_browser(browser):
+    # The --meshcat view: a run publishes into a Meshcat server; a browser on its URL sees the
+    # field, the obstacles and the robot (the server keeps the scene after the run).
+    from pydrake.geometry import Meshcat
+
+    meshcat = Meshcat()
+    scenario, base = load_scenario(ROOT / "scenarios" / "paper-experiment-land.yaml",
+                                   "{simulation_duration: 2.0}")
+    run(scenario=scenario, base_dir=base, meshcat=meshcat)
+    browser.navigate(meshcat.web_url())
+    connected = browser.evaluate(
+        "new Promise(r => { const t0 = Date.now(); (function poll() {"
+        " const ok = typeof viewer !== 'undefined' && viewer.scene_tree.find(['amphisphere',"
+        " 'obstacles']).object.children.length > 0;"
+        " if (ok || Date.now() - t0 > 20000) r(ok); else setTimeout(poll, 100); })(); })")
+    assert connected
+    browser.evaluate("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    png = browser.screenshot()
+    assert browser.errors() == []
+    assert distinct_colours(png) > BLANK_COLOURS
+    assert hue_fraction(png, OBSTACLE_HUE) > 0.01
