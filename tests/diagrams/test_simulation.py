@@ -156,7 +156,7 @@ def test_amphibious_mode_log_switches_at_the_shoreline(full_runs, name):
 
     result = full_runs[name]
     shore = Shoreline(water_region(result.map))
-    t, xy, mode = result.trajectory[:, 0], result.trajectory[:, 1:3], result.trajectory[:, -1]
+    xy, mode = result.trajectory[:, 1:3], result.trajectory[:, -1]
     assert mode[0] == shore.mode_at(*xy[0])  # starts in its terrain (land)
     switches = np.nonzero(np.diff(mode))[0]
     assert len(switches) == result.summary["crossings"]

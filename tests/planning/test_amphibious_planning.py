@@ -29,9 +29,10 @@ UPPER_HALF = [[0, 1], [2, 1], [2, 2], [0, 2]]
 def snell_case():
     """One straight shoreline y = 1, land below, water above, no obstacles.
 
-    The optimum crosses at X = (0.77, 1), between the colonies' candidate points. Snell's law sin(t1) / v_land = sin(t2) / v_water
-    fixes the direction in water, and the goal is put 0.8 m along it, so the optimum
-    is known in closed form: T* = |S X| / v_land + 0.8 / v_water + crossing_time.
+    The optimum crosses at X = (0.77, 1), between the colonies' candidate points.
+    Snell's law sin(t1) / v_land = sin(t2) / v_water fixes the direction in water, and
+    the goal is put 0.8 m along it, so the optimum is known in closed form:
+    T* = |S X| / v_land + 0.8 / v_water + crossing_time.
     """
     start, cross = np.array([0.3, 0.2]), np.array([0.77, 1.0])
     d1 = float(np.hypot(*(cross - start)))

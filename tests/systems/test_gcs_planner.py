@@ -33,12 +33,12 @@ def test_random_maps_match_the_visibility_optimum(seed):
 
 
 def test_snell_closed_form_within_1e4():
-    from tests.planning.test_amphibious_planning import SPEEDS, snell_case
+    from planning.amphibious_benchmark import snell_map
+    from planning.cost import RobotSpeeds, TravelCost
 
-    from planning.cost import TravelCost
-
-    spec, best = snell_case()
-    result = plan(spec, "gcs", cost=TravelCost.for_map(spec, SPEEDS))
+    speeds = RobotSpeeds(land_speed=0.08, water_speed=0.10, crossing_time=3.0)
+    spec, best, _ = snell_map(speeds)
+    result = plan(spec, "gcs", cost=TravelCost.for_map(spec, speeds))
     assert result.crossings == 1
     assert result.travel_time_s == pytest.approx(best, rel=1e-4)
     assert result.path[1] == pytest.approx([0.77, 1.0], abs=1e-4)  # Snell's crossing point
