@@ -11,6 +11,8 @@ For each paper scenario, on the same machine in one process:
 - the real-time factor with the live view on (``--meshcat``'s
   ``LiveMeshcatView`` publishing at 30 Hz, run free, not paced at real time,
   no browser connected);
+- the least CPU time of the whole ``run()`` per simulated second, with and
+  without the live view (steadier than wall-clock figures on a loaded machine);
 - the time to write ``trajectory.gif`` and its size (skipped with ``--quick``).
 
 Median and best of ``--repeats`` runs each (on a shared machine the best is the
@@ -46,25 +48,33 @@ def main(argv=None) -> int:
     meshcat = Meshcat()
     rows = {}
     for path in SCENARIOS:
-        plain, live, write_s = [], [], []
+        plain, live, write_s, cpu_plain, cpu_live = [], [], [], [], []
         for _ in range(repeats):
             scenario, base = load_scenario(path)
             scenario.name = path.stem
+            c0 = time.process_time()
             result = run(scenario=scenario, base_dir=base)
+            cpu_plain.append((time.process_time() - c0) / result.summary["sim_time_s"])
             plain.append(result.summary["real_time_factor"])
             t0 = time.perf_counter()
             replay = write_replay(result, scenario, out / path.stem / "replay.html")
             write_s.append(time.perf_counter() - t0)
             scenario, base = load_scenario(path)
-            live.append(run(scenario=scenario, base_dir=base,
-                            meshcat=meshcat).summary["real_time_factor"])
+            c0 = time.process_time()
+            summary = run(scenario=scenario, base_dir=base, meshcat=meshcat).summary
+            cpu_live.append((time.process_time() - c0) / summary["sim_time_s"])
+            live.append(summary["real_time_factor"])
         row = {"sim_time_s": result.summary["sim_time_s"],
                "replay_bytes": replay.stat().st_size,
                "replay_write_s_median": float(np.median(write_s)),
                "rtf_without_live_view_median": float(np.median(plain)),
                "rtf_without_live_view_best": float(np.max(plain)),
                "rtf_with_live_view_median": float(np.median(live)),
-               "rtf_with_live_view_best": float(np.max(live))}
+               "rtf_with_live_view_best": float(np.max(live)),
+               # CPU seconds of the whole run() (build, plan, simulate) per simulated
+               # second: steadier than wall-clock figures on a loaded machine.
+               "cpu_ms_per_sim_s_without_live_view": 1000 * float(np.min(cpu_plain)),
+               "cpu_ms_per_sim_s_with_live_view": 1000 * float(np.min(cpu_live))}
         if not args.quick:
             from diagrams.animation import write_animation
 
@@ -76,16 +86,20 @@ def main(argv=None) -> int:
     atomic_write_json(out / "bench_replay.json", {"repeats": repeats, "fps": 30.0,
                                                    "scenarios": rows})
     print(f"{'scenario':<30} {'sim [s]':>7} {'replay [MB]':>11} {'write [s]':>9} "
-          f"{'RTF off':>13} {'RTF live':>13} {'gif [MB]':>8} {'gif [s]':>7}")
+          f"{'RTF off':>13} {'RTF live':>13} {'CPU ms/s off':>12} {'live':>6} "
+          f"{'gif [MB]':>8} {'gif [s]':>7}")
     for name, r in rows.items():
         gif = (f"{r['gif_bytes'] / 1e6:>8.2f} {r['gif_write_s']:>7.1f}" if "gif_bytes" in r
                else f"{'-':>8} {'-':>7}")
         print(f"{name:<30} {r['sim_time_s']:>7.1f} {r['replay_bytes'] / 1e6:>11.2f} "
               f"{r['replay_write_s_median']:>9.2f} "
               f"{r['rtf_without_live_view_median']:>6.0f} ({r['rtf_without_live_view_best']:>4.0f}) "
-              f"{r['rtf_with_live_view_median']:>6.0f} ({r['rtf_with_live_view_best']:>4.0f}) {gif}")
+              f"{r['rtf_with_live_view_median']:>6.0f} ({r['rtf_with_live_view_best']:>4.0f}) "
+              f"{r['cpu_ms_per_sim_s_without_live_view']:>12.1f} "
+              f"{r['cpu_ms_per_sim_s_with_live_view']:>6.1f} {gif}")
     print("RTF: median (best) of the repeats; off = plain run (the replay is written after it), "
-          "live = with --meshcat's view publishing at 30 Hz")
+          "live = with --meshcat's view publishing at 30 Hz; CPU ms/s: least CPU time of "
+          "run() per simulated second")
     return 0
 
 
