@@ -38,8 +38,9 @@ from typing import Any, Sequence
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Polygon
+from shapely.geometry import LineString, Polygon, box
 from shapely.geometry.polygon import orient
+from shapely.ops import unary_union
 
 from planning.io import atomic_write_text
 from planning.maps import MapSpec
@@ -125,12 +126,14 @@ def replay_frames(trajectory: np.ndarray, fps: float = REPLAY_FPS) -> ReplayFram
     return ReplayFrames(times, sampled[:, :3], sampled[:, 3:])
 
 
-def triangulate(vertices: Sequence[Sequence[float]]) -> np.ndarray:
-    """Counter-clockwise triangles (m, 3, 2) tiling a simple polygon given in either orientation.
+def triangulate(region) -> np.ndarray:
+    """Counter-clockwise triangles (m, 3, 2) tiling a simple polygon (vertices in either
+    orientation) or a shapely Polygon, holes included.
 
     Constrained Delaunay, so the polygon's edges are kept (non-convex polygons too).
     """
-    triangles = shapely.constrained_delaunay_triangles(Polygon(vertices))
+    polygon = region if isinstance(region, Polygon) else Polygon(region)
+    triangles = shapely.constrained_delaunay_triangles(polygon)
     out = []
     for tri in triangles.geoms:
         a, b, c = np.asarray(tri.exterior.coords)[:3]
@@ -164,9 +167,10 @@ def prism_mesh(vertices: Sequence[Sequence[float]], z0: float, z1: float
     return points.T.copy(), np.asarray(faces, dtype=np.int32).T.copy()
 
 
-def flat_mesh(vertices: Sequence[Sequence[float]], z: float) -> tuple[np.ndarray, np.ndarray]:
-    """A flat triangle mesh of a polygon at height z [m] (3 x N points, 3 x M faces)."""
-    triangles = triangulate(vertices)
+def flat_mesh(region, z: float) -> tuple[np.ndarray, np.ndarray]:
+    """A flat triangle mesh of a polygon (vertices or a shapely Polygon with holes) at height
+    z [m] (3 x N points, 3 x M faces)."""
+    triangles = triangulate(region)
     points = np.column_stack([triangles.reshape(-1, 2), np.full(3 * len(triangles), z)])
     faces = np.arange(3 * len(triangles), dtype=np.int32).reshape(-1, 3)
     return points.T.copy(), faces.T.copy()
@@ -241,15 +245,20 @@ def arrow_scale(length: float) -> list[float]:
     return [width, width, float(length)]
 
 
-def water_polygons(spec: MapSpec, plant_kind: str) -> list:
-    """The water surfaces to draw: the map's ``water`` regions, else the field if in water."""
+def water_polygons(spec: MapSpec, plant_kind: str) -> list[Polygon]:
+    """The water surfaces to draw, as shapely Polygons (holes kept).
+
+    The map's ``water`` regions when it has them, merged where they overlap (so
+    the translucent surface has one layer, and an island is a hole); else the
+    whole field when the plant is ``water``; else none.
+    """
     water = getattr(spec, "water", None)
     if water:
-        return [list(w.exterior.coords)[:-1] if hasattr(w, "exterior") else [tuple(p) for p in w]
-                for w in water]
+        union = unary_union([w if isinstance(w, Polygon) else Polygon(w) for w in water])
+        return [p for p in getattr(union, "geoms", [union]) if isinstance(p, Polygon)
+                and p.area > 0]
     if plant_kind == "water":
-        x0, y0, x1, y1 = spec.bounds
-        return [[(x0, y0), (x1, y0), (x1, y1), (x0, y1)]]
+        return [box(*spec.bounds)]
     return []
 
 

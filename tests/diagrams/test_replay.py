@@ -19,6 +19,7 @@ from diagrams.replay import (
     OBSTACLE_HEIGHT,
     ROBOT_PATH,
     arrow_scale,
+    flat_mesh,
     frame_times,
     jet_arrows,
     prism_mesh,
@@ -219,22 +220,48 @@ def test_idle_jets_are_drawn_with_zero_scale(textbook_map):
 
 # --- water, occlusion, targets ---------------------------------------------------------------
 
+def triangle_area(tri: np.ndarray) -> float:
+    """Total area [m^2] of triangles (m, 3, >= 2)."""
+    u, v = tri[:, 1, :2] - tri[:, 0, :2], tri[:, 2, :2] - tri[:, 0, :2]
+    return float(np.sum(np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])) / 2)
+
+
+def mesh_area(obj) -> float:
+    """Area [m^2] of a flat mesh drawn by flat_mesh (three vertices per triangle)."""
+    return triangle_area(mesh_positions(obj).astype(float).reshape(-1, 3, 3))
+
+
 def test_water_regions_of_an_amphibious_map_are_drawn(textbook_map):
+    # Two overlapping ponds merge into one surface (one translucent layer).
     pond = [(0.0, 0.0), (1.0, 0.0), (1.0, 0.8), (0.0, 0.8)]
-    amphibious = types.SimpleNamespace(**{f: getattr(textbook_map, f) for f in
-                                          ("bounds", "obstacles", "start", "goal",
-                                           "robot_radius")}, water=[pond])
-    assert water_polygons(amphibious, "land") == [pond]
+    creek = [(0.5, 0.0), (1.1, 0.0), (1.1, 1.0), (0.5, 1.0)]
+    amphibious = textbook_map.with_changes(free_links=None, water=(pond, creek))
+    [region] = water_polygons(amphibious, "land")
+    assert region.area == pytest.approx(0.8 + 0.6 - 0.5 * 0.8, rel=1e-9)  # overlap 0.5 x 0.8
     assert water_polygons(textbook_map, "land") == []
-    assert water_polygons(textbook_map, "water") == [[(0.0, 0.0), (2.0, 0.0), (2.0, 2.0),
-                                                      (0.0, 2.0)]]
+    [field] = water_polygons(textbook_map, "water")
+    assert field.area == pytest.approx(4.0)
     scenario = water_scenario()
     scenario.plant.kind = "land"
     found = objects(decode(replay_html(synthetic_run(amphibious, 1.0), scenario)))
     water = found["/amphisphere/water/0"]
     assert water["materials"][0]["transparent"] and water["materials"][0]["opacity"] < 0.5
-    assert Polygon(mesh_positions(water)[:, :2]).convex_hull.area == pytest.approx(0.8, rel=1e-6)
+    assert mesh_area(water) == pytest.approx(region.area, rel=1e-6)
     assert "/amphisphere/water/1" not in found
+
+
+def test_an_island_is_a_hole_in_the_water():
+    # Four strips around a 1 x 1 m island: 9 m^2 of lagoon minus the island, no double layers.
+    island = types.SimpleNamespace(bounds=(0.0, 0.0, 3.0, 3.0), water=[
+        [(0, 0), (1, 0), (1, 3), (0, 3)], [(2, 0), (3, 0), (3, 3), (2, 3)],
+        [(0, 0), (3, 0), (3, 1), (0, 1)], [(0, 2), (3, 2), (3, 3), (0, 3)]])
+    [region] = water_polygons(island, "amphibious")
+    assert len(region.interiors) == 1 and region.area == pytest.approx(8.0)
+    points, faces = flat_mesh(region, 0.1)
+    tri = points.T[faces.T]
+    assert triangle_area(tri) == pytest.approx(8.0)
+    centroids = tri.mean(axis=1)
+    assert not np.any(np.all((centroids > 1.0) & (centroids < 2.0), axis=1))  # none on the island
 
 
 def test_occlusion_zones_and_targets_are_drawn(textbook_map):
