@@ -107,6 +107,11 @@ class JetAllocator:
             raise ValueError("jets: this geometry cannot produce every planar wrench "
                              "(allocation matrix of rank < 3)")
         self._pinv = [tuple(map(float, row)) for row in np.linalg.pinv(self.B)]
+        # Requests beyond these [per N of T_max] exceed what the jets can give along any
+        # direction (twice the sums of the columns' force norms and moments); cutting a
+        # request to them along its own direction leaves the optimum unchanged.
+        self._force_cap = 2.0 * float(np.sum(np.hypot(self.B[0], self.B[1])))
+        self._moment_cap = 2.0 * float(np.sum(np.abs(self.B[2])))
         null = vt[-1] if vt[-1].sum() >= 0 else -vt[-1]
         self.null = tuple(map(float, null))  # unit null direction n of B
 
@@ -142,13 +147,35 @@ class JetAllocator:
     def allocate(self, wrench, max_thrust: float) -> np.ndarray:
         """Jet thrusts T (4) in [0, max_thrust]: B T = wrench when it fits; else the yaw
         moment first (scaled down only if it alone does not fit), then the largest
-        feasible fraction of the force along its direction."""
+        feasible fraction of the force along its direction.
+
+        Raises:
+            ValueError: for a non-finite wrench, or max_thrust not finite and > 0.
+        """
         x, y, n = float(wrench[0]), float(wrench[1]), float(wrench[2])
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(n)):
+            raise ValueError(f"allocation: the wrench (X, Y, N) must be finite, got "
+                             f"({x}, {y}, {n})")
+        if not 0.0 < max_thrust < math.inf:
+            raise ValueError(f"allocation: max_thrust must be a finite number > 0 [N], "
+                             f"got {max_thrust!r}")
+        # Solve in units of T_max (scale-free; exact for a power of two such as 0.5 N), with
+        # a request beyond the jets' capacity cut to it along its own direction (so that
+        # nothing overflows; the optimum is the same).
+        big = max(abs(x), abs(y))
+        if big > self._force_cap * max_thrust:
+            x, y = x / big, y / big
+            h = math.hypot(x, y)
+            x, y = self._force_cap * x / h, self._force_cap * y / h
+        else:
+            x, y = x / max_thrust, y / max_thrust
+        n = math.copysign(self._moment_cap, n) if abs(n) > self._moment_cap * max_thrust \
+            else n / max_thrust
         turn = self._particular(0.0, 0.0, n)
-        s, _, _ = self._largest_fraction((0.0, 0.0, 0.0, 0.0), turn, max_thrust)
+        s, _, _ = self._largest_fraction((0.0, 0.0, 0.0, 0.0), turn, 1.0)
         a = [s * t for t in turn]
         b = self._particular(x, y, 0.0)
-        lam, mu_low, mu_high = self._largest_fraction(a, b, max_thrust)
+        lam, mu_low, mu_high = self._largest_fraction(a, b, 1.0)
         mu = min(max(0.0, mu_low), mu_high) if mu_low <= mu_high else 0.5 * (mu_low + mu_high)
-        return np.array([min(max(ai + lam * bi + mu * ni, 0.0), max_thrust)
+        return np.array([min(max(ai + lam * bi + mu * ni, 0.0), 1.0) * max_thrust
                          for ai, bi, ni in zip(a, b, self.null)])

@@ -150,9 +150,20 @@ def cross_track_distance(waypoints: np.ndarray, position: np.ndarray) -> np.ndar
     return float(distance[0]) if np.ndim(position) == 1 else distance
 
 
+#: The largest velocity correction per sample, as a fraction of the velocity error [-].
+_BETA_GAP_LIMIT = 1.0
+
+
 def alpha_beta_update(pose: np.ndarray, rate: np.ndarray, measured: np.ndarray, valid: bool,
-                      dt: float, alpha: float, beta: float) -> tuple[np.ndarray, np.ndarray]:
+                      dt: float, alpha: float, beta: float, since: float | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
     """One alpha-beta filter step on (x, y, psi) and their world-frame rates.
+
+    ``since`` is the time since the last correction [s] (default ``dt``: the previous
+    tick had a valid sample). After a gap the residual has grown over ``since``, so the
+    velocity correction is beta residual / since: a fraction beta of the velocity error
+    whatever the gap (with beta / dt a gap of k ticks multiplied it by k, and past
+    k = (4 - 2 alpha) / beta the filter overshot).
 
     Returns the new (pose, rate). The heading residual is wrapped.
     """
@@ -164,7 +175,10 @@ def alpha_beta_update(pose: np.ndarray, rate: np.ndarray, measured: np.ndarray, 
     residual[2] = wrap_angle(residual[2])
     new_pose = predicted + alpha * residual
     new_pose[2] = wrap_angle(new_pose[2])
-    new_rate = rate + (beta / dt) * residual
+    gap = dt if since is None else since
+    # beta per tick of dt (as without a gap: the residual grew over gap / dt ticks), but
+    # at most _BETA_GAP_LIMIT per sample, so the velocity error never grows.
+    new_rate = rate + (min(beta * gap / dt, _BETA_GAP_LIMIT) / gap) * residual
     return new_pose, new_rate
 
 

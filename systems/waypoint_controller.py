@@ -159,6 +159,7 @@ class WaypointController(LeafSystem):
         index = int(index)
 
         holding = estimate[7] > p.max_dead_reckoning  # before this sample
+        since = estimate[7] + p.period  # time since the last valid sample [s]
         estimate[7] = 0.0 if valid else estimate[7] + p.period
         if estimate[6] < 0.5 or (holding and valid):  # (re)start from the measurement
             if valid:
@@ -167,7 +168,8 @@ class WaypointController(LeafSystem):
                 estimate[6] = 1.0
         else:
             pose, rate = alpha_beta_update(estimate[:3], estimate[3:6], measured, valid,
-                                           p.period, p.estimator_alpha, p.estimator_beta)
+                                           p.period, p.estimator_alpha, p.estimator_beta,
+                                           since)
             estimate[:3], estimate[3:6] = pose, rate
 
         thrusts = np.zeros(4)
@@ -183,7 +185,8 @@ class WaypointController(LeafSystem):
             index = advance_waypoint(path, index, position, radius)
             goal = path[-1]
             distance = math.hypot(goal[0] - x, goal[1] - y)
-            if distance <= p.goal_tolerance and math.hypot(vx, vy) <= p.stop_speed:
+            # Reached only on a fresh sample, not on a dead-reckoned estimate.
+            if valid and distance <= p.goal_tolerance and math.hypot(vx, vy) <= p.stop_speed:
                 reached = 1.0
             else:
                 last = len(path) - 1
