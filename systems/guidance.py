@@ -54,7 +54,7 @@ class ControllerParameters:
     # K_V of the world-frame velocity loop [N s/m]. 10, not 15: at 15 the loop asked for
     # more than the jets give at a few cm/s of velocity error and the jets sat at T_max
     # most of the time; 10 keeps the closed loop (m + a) / K_V = 1.7 s, below the
-    # sphere's open-loop time constant (2.3 s at top speed) (sweep in README, issue 8).
+    # sphere's open-loop time constant (2.4 s at top speed) (sweep in README, issue 8).
     velocity_kp: float = 10.0
     force_deadband: float = 0.02  # below this force [N] the heading is held
     # Distance at which the goal counts as reached, once still [m]. The braking
