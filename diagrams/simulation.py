@@ -36,7 +36,13 @@ from planning.maps import MapSpec
 from systems.guidance import cross_track_distance
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "psi", "u", "v", "r", "x_meas", "y_meas", "psi_meas",
-                      "valid", "jet_1", "jet_2", "jet_3", "jet_4")
+                      "valid", "jet_1", "jet_2", "jet_3", "jet_4", "mode")
+#: Units of TRAJECTORY_COLUMNS ("1": 0/1 flag; mode: 0 land, 1 water).
+TRAJECTORY_UNITS = ("s", "m", "m", "rad", "m_per_s", "m_per_s", "rad_per_s", "m", "m", "rad",
+                    "1", "N", "N", "N", "N", "1")
+#: The header of trajectory.csv: each column name with its unit ("valid" has none).
+CSV_COLUMNS = tuple(name if unit == "1" else f"{name}_{unit}"
+                    for name, unit in zip(TRAJECTORY_COLUMNS, TRAJECTORY_UNITS))
 
 
 @dataclasses.dataclass
@@ -50,7 +56,8 @@ class SimulationDiagram:
     loggers: dict[str, Any]
 
 
-def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> SimulationDiagram:
+def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
+                          meshcat=None) -> SimulationDiagram:
     """Build the closed-loop diagram of a scenario.
 
     Each slot (planner, plant, sensor, controller, current) is filled from its
@@ -60,6 +67,8 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
     Args:
         scenario: from :func:`diagrams.scenario.load_scenario`, or built or changed in Python.
         base_dir: folder for a relative ``map.file``; default the working folder.
+        meshcat: a ``pydrake.geometry.Meshcat`` for the live view (``--meshcat``), or None:
+            then the diagram has no Meshcat work (replays are written from the logs).
 
     Raises:
         ValueError: for a bad map, kind or parameter (MapError, ScenarioError, ...).
@@ -115,6 +124,8 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
     for name in ("measured_pose", "measurement_valid"):
         builder.Connect(sensor.GetOutputPort(name), controller.GetInputPort(name))
     builder.Connect(controller.GetOutputPort("jet_thrusts"), plant.GetInputPort("jet_thrusts"))
+    if plant.HasOutputPort("mode") and controller.HasInputPort("mode"):
+        builder.Connect(plant.GetOutputPort("mode"), controller.GetInputPort("mode"))
 
     # 5. Loggers, all at the same period so their samples line up.
     loggers = {}
@@ -122,10 +133,20 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
                        ("measured_pose", sensor.GetOutputPort("measured_pose")),
                        ("measurement_valid", sensor.GetOutputPort("measurement_valid")),
                        ("jet_thrusts", controller.GetOutputPort("jet_thrusts")),
-                       ("status", controller.GetOutputPort("status"))):
+                       ("status", controller.GetOutputPort("status")),
+                       *((("mode", plant.GetOutputPort("mode")),)
+                         if plant.HasOutputPort("mode") else ())):
         logger = LogVectorOutput(port, builder, s.log_period)
         logger.set_name(f"{name}_log")
         loggers[name] = logger
+
+    if meshcat is not None:  # 6. The live view, only when asked for.
+        from diagrams.replay import live_view
+
+        view = add("live_view", live_view(meshcat, spec, s))
+        builder.Connect(plant.GetOutputPort("state"), view.get_state_input_port())
+        builder.Connect(controller.GetOutputPort("jet_thrusts"), view.get_jet_thrusts_input_port())
+        builder.Connect(planner.GetOutputPort("waypoints"), view.get_waypoints_input_port())
 
     diagram = builder.Build()
     diagram.set_name("amphisphere")
@@ -141,6 +162,7 @@ class SimulationResult:
     summary: dict[str, Any]
     graphviz: str
     map: MapSpec
+    scenario: Scenario | None = None  # the scenario that was run
 
 
 def signed_clearance(spec: MapSpec, xy: np.ndarray, radius: float) -> np.ndarray:
@@ -158,14 +180,19 @@ def signed_clearance(spec: MapSpec, xy: np.ndarray, radius: float) -> np.ndarray
     return d - radius
 
 
-def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult:
-    """Build and simulate a scenario until the goal is reached or the duration ends."""
+def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> SimulationResult:
+    """Build and simulate a scenario until the goal is reached or the duration ends.
+
+    ``meshcat``: show the run live there (see :func:`MakeSimulationDiagram`).
+    """
     # Build the diagram and a context seeded from the scenario's one seed.
-    built = MakeSimulationDiagram(scenario, base_dir)
+    built = MakeSimulationDiagram(scenario, base_dir, meshcat)
     diagram, s = built.diagram, scenario
     simulator = Simulator(diagram)
     ApplySimulatorConfig(s.simulator_config, simulator)
     context = simulator.get_mutable_context()
+    if s.simulator_config.use_error_control:  # witness functions isolate to this accuracy
+        context.SetAccuracy(s.simulator_config.accuracy)
     diagram.SetRandomContext(context, RandomGenerator(s.random_seed))
 
     # Plan (the planner's initialisation event), then face the first waypoint.
@@ -209,7 +236,12 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
     valid = logs["measurement_valid"].data()[:, :n].T
     thrusts = logs["jet_thrusts"].data()[:, :n].T
     status = logs["status"].data()[:, :n].T
-    trajectory = np.column_stack([t, state, measured, valid, thrusts])
+    mode = (logs["mode"].data()[0, :n] if "mode" in logs
+            else np.full(n, np.nan))  # 0 land, 1 water; NaN for a plant without a mode port
+    trajectory = np.column_stack([t, state, measured, valid, thrusts, mode])
+    # Before the first delivered sample there is no measurement: NaN, not the sensor's zeros.
+    first_valid = np.flatnonzero(valid[:, 0] > 0.5)
+    trajectory[:first_valid[0] if len(first_valid) else len(t), 7:10] = np.nan
 
     spec = built.map
     xy = state[:, :2]
@@ -255,6 +287,9 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
         "max_cross_track_error_m": float(np.max(cross_track)),
         "jet_saturation_fraction": float(np.mean(saturated)) if saturated.size else 0.0,
         "tracking_lost_s": lost_longest,
+        "planned_travel_time_s": float(getattr(plan_result, "travel_time_s", math.nan)),
+        "planned_crossings": int(getattr(plan_result, "crossings", 0)),
+        **_terrain_summary(t, mode, plant, plant.GetMyContextFromRoot(context), time_to_goal),
         "sim_time_s": float(sim_time),
         "wall_time_s": float(wall),
         "real_time_factor": float(sim_time / wall) if wall > 0 else math.inf,
@@ -269,7 +304,26 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
                          if callable(getattr(planner, "seed", None)) else None),
         "dropout_fraction": float(1.0 - np.mean(valid)) if len(valid) else 0.0,
     }
-    return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec)
+    return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec, s)
+
+
+def _terrain_summary(t: np.ndarray, mode: np.ndarray, plant, plant_context,
+                     time_to_goal: float | None) -> dict[str, Any]:
+    """Crossings and the time spent on land and in water (until the goal, or the end) [s]."""
+    end = time_to_goal if time_to_goal is not None else (float(t[-1]) if len(t) else 0.0)
+    if callable(getattr(plant, "crossings", None)):
+        crossings = plant.crossings(plant_context)
+    else:
+        known = mode[np.isfinite(mode)]
+        crossings = int(np.count_nonzero(np.diff(known))) if len(known) else 0
+    if len(t) < 2 or not np.all(np.isfinite(mode)):
+        return {"crossings": crossings, "time_on_land_s": None, "time_in_water_s": None}
+    # Each log sample's mode holds until the next sample.
+    dt = np.diff(np.minimum(np.append(t, end), end))
+    wet = mode > 0.5
+    return {"crossings": int(crossings),
+            "time_on_land_s": float(np.sum(dt[~wet])),
+            "time_in_water_s": float(np.sum(dt[wet]))}
 
 
 def tracking_gaps(valid: np.ndarray, period: float) -> tuple[float, float]:
@@ -302,21 +356,67 @@ def summary_line(summary: dict[str, Any]) -> str:
             f"seed {summary['seed']})")
 
 
+def summary_title(summary: dict[str, Any]) -> str:
+    """A short figure title: the scenario and its outcome."""
+    outcome = "reached goal" if summary["reached_goal"] else "did not reach goal"
+    if summary["collided"]:
+        outcome += ", collided"
+    return f"{summary['scenario'] or 'scenario'}: {outcome}"
+
+
+def summary_box(summary: dict[str, Any]) -> str:
+    """The numbers of a summary, one per line, with units (for a figure's text box)."""
+    ttg = summary["time_to_goal_s"]
+    return "\n".join([
+        f"time to goal   {'-' if ttg is None else f'{ttg:.1f} s'}",
+        f"planned        {summary['planned_length_m']:.3f} m",
+        f"travelled      {summary['travelled_length_m']:.3f} m",
+        f"max cross-trk  {1000 * summary['max_cross_track_error_m']:.1f} mm",
+        *([f"hull clear.    {1000 * summary['hull_clearance_m']:.1f} mm"]
+          if summary.get("hull_clearance_m") is not None else []),
+        f"min clearance  {1000 * summary['min_clearance_m']:.1f} mm",
+        f"final error    {1000 * summary['final_position_error_m']:.1f} mm",
+        f"{summary['planner']} / {summary['plant']}",
+        f"{summary['sensor']} / {summary['controller']}, seed {summary['seed']}",
+    ])
+
+
 def write_outputs(result: SimulationResult, out: Path) -> list[Path]:
-    """Write trajectory.csv, summary.json, trajectory.png and diagram.dot atomically."""
-    from diagrams.plotting import save_figure, trajectory_figure
+    """Write trajectory.csv, summary.json, diagram.dot, trajectory.png and timeseries.png.
+
+    Every file is written atomically. trajectory.csv has one header row of
+    :data:`CSV_COLUMNS` (names with units) and empty cells where there is no
+    measurement yet.
+    """
+    from diagrams.plotting import save_figure, timeseries_figure, trajectory_figure
+    from diagrams.scenario import planning_map
+    from planning.maps import build_configuration_space
 
     out = Path(out)
-    header = ",".join(TRAJECTORY_COLUMNS)
+    header = ",".join(CSV_COLUMNS)
 
-    def write_csv(tmp: str) -> None:
-        np.savetxt(tmp, result.trajectory, delimiter=",", header=header, comments="",
-                   fmt="%.9g")
+    def write_csv(tmp: str) -> None:  # NaN (no measurement yet) is written as an empty cell
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(header + "\n")
+            for row in result.trajectory:
+                f.write(",".join("" if v != v else f"{v:.9g}" for v in row) + "\n")
 
     paths = [atomic_write(out / "trajectory.csv", write_csv),
              atomic_write_json(out / "summary.json", result.summary),
              atomic_write_text(out / "diagram.dot", result.graphviz)]
-    paths.append(save_figure(trajectory_figure(result.map, result.waypoints, result.trajectory,
-                                               summary_line(result.summary)),
-                             out / "trajectory.png"))
+    s, summary = result.scenario, result.summary
+    zones, space, hull = (), None, None
+    if s is not None:
+        if s.sensor.kind == "ndi":
+            zones = s.sensor.ndi.occlusion_zones
+        space = build_configuration_space(planning_map(result.map, s.planner.safety_margin))
+        hull = s.plant.sphere.radius
+    title = summary_title(summary)
+    paths.append(save_figure(trajectory_figure(
+        result.map, result.waypoints, result.trajectory, title, note=summary_box(summary),
+        sensor=summary["sensor"], occlusion_zones=zones, planning_space=space, hull_radius=hull),
+        out / "trajectory.png"))
+    cross_track = cross_track_distance(result.waypoints, result.trajectory[:, 1:3])
+    paths.append(save_figure(timeseries_figure(result.trajectory, cross_track, title),
+                             out / "timeseries.png"))
     return paths

@@ -29,6 +29,8 @@ import shapely
 import yaml
 from shapely.geometry import Polygon
 
+from planning.io import Yaml12Loader
+
 #: Largest input file read [bytes] (10 MiB).
 MAX_FILE_BYTES = 10 * 1024 * 1024
 #: Deepest nesting of YAML lists and mappings (a map needs 5).
@@ -123,8 +125,9 @@ class _TooDeep(Exception):
     pass
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, refusing duplicate keys and nesting deeper than MAX_NESTING."""
+class _StrictLoader(Yaml12Loader):
+    """PyYAML's safe loader (with YAML 1.2 floats: ``1e-3`` is a number), refusing duplicate
+    keys and nesting deeper than MAX_NESTING."""
 
     def __init__(self, stream):
         super().__init__(stream)

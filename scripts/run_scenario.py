@@ -1,35 +1,65 @@
 """Run one closed-loop scenario and write its files.
 
     python scripts/run_scenario.py SCENARIO.yaml --out DIR [--seed N] [--scenario_text YAML]
+        [--no-replay] [--meshcat] [--animate [{gif,mp4}]]
 
-Writes DIR/trajectory.csv, DIR/summary.json, DIR/trajectory.png and
-DIR/diagram.dot (each atomically) and prints a one-line summary. Bad input exits
-2 with one line on stderr.
+Writes DIR/trajectory.csv, DIR/summary.json, DIR/trajectory.png,
+DIR/timeseries.png, DIR/diagram.dot and DIR/replay.html (a Meshcat replay;
+--no-replay skips it), each atomically, and prints a one-line summary. --meshcat
+shows the run live in a Meshcat server (at real time unless
+simulator_config.target_realtime_rate is set) and prints its URL; --animate
+writes DIR/trajectory.gif (or .mp4). Bad input exits 2 with one line on stderr,
+before anything is simulated; Ctrl-C exits 130 with one line and writes nothing.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, output_folder, run_main
+
+FILES = """files written to DIR (each atomically, with the umask's mode):
+  trajectory.csv   one row per log sample; columns with units in their names
+                   (t_s, x_m, y_m, psi_rad, ...; see README "Scenarios")
+  summary.json     outcome, times [s], lengths [m], errors [m], kinds, seed
+  trajectory.png   map, inflated planning map, planned path, trajectory, hull discs
+  timeseries.png   cross-track error, speed, jet thrusts and measurement validity vs time
+  diagram.dot      the Drake diagram (Graphviz)
+  replay.html      a Meshcat replay (not with --no-replay)
+  trajectory.gif   with --animate (trajectory.mp4 with --animate mp4)
+
+exit status: 0 done, 2 bad input (one line on stderr), 130 interrupted"""
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="run_scenario.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="run_scenario.py", description=__doc__.splitlines()[0],
+                            epilog=FILES)
     parser.add_argument("scenario", help="scenario file (YAML)")
-    parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--seed", type=int, help="overrides random_seed")
-    parser.add_argument("--scenario_text", default="", help="YAML overrides, applied last")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    parser.add_argument("--seed", type=int, help="overrides random_seed, in [0, 2^32)")
+    parser.add_argument("--scenario_text", default="", metavar="YAML",
+                        help="YAML overrides, applied after the file")
+    parser.add_argument("--no-replay", action="store_true", help="do not write DIR/replay.html")
+    parser.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
+    parser.add_argument("--animate", nargs="?", const="gif", choices=("gif", "mp4"),
+                        help="write DIR/trajectory.gif (default) or .mp4, a top view for slides")
     args = parser.parse_args(argv)
 
+    from diagrams.replay import start_live_view, write_views
     from diagrams.scenario import load_scenario
     from diagrams.simulation import run, summary_line, write_outputs
 
     scenario, base = load_scenario(args.scenario, args.scenario_text, args.seed)
     if not scenario.name:
         scenario.name = Path(args.scenario).stem
-    result = run(scenario=scenario, base_dir=base)
-    write_outputs(result, Path(args.out))
+    out = output_folder(args.out)
+    meshcat = start_live_view(scenario) if args.meshcat else None
+    try:
+        result = run(scenario=scenario, base_dir=base, meshcat=meshcat)
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt(f"interrupted: nothing written to {out}/") from None
+    write_outputs(result, out)
+    write_views(result, scenario, out, not args.no_replay, args.animate, meshcat)
     print(summary_line(result.summary))
     return 0
 

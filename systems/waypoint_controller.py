@@ -56,6 +56,7 @@ class WaypointController(LeafSystem):
         - waypoints
         - measured_pose
         - measurement_valid
+        - mode (optional)
         output_ports:
         - jet_thrusts
         - status
@@ -72,17 +73,26 @@ class WaypointController(LeafSystem):
         coasting_plant: True when the robot coasts on at zero thrust (water): a hold then
             brakes along the model's predicted velocity (:meth:`_brake`). False (land):
             zero thrust stops the gait, so a hold just stops the jets.
+        land_speed_limit: for a hybrid (amphibious) plant, the gait's speed limit [m/s].
+            Then the ``mode`` input (0 land, 1 water, from the plant) chooses each tick
+            the mode's speed (cruise capped by this limit on land, by ``speed_limit``
+            in water) and whether the robot coasts (in water) or stops (on land).
+            None: the ``mode`` input is ignored.
     """
 
     def __init__(self, parameters: ControllerParameters, sphere: SphereParameters,
                  jets: JetParameters, speed_limit: float = math.inf,
-                 coasting_plant: bool = True):
+                 coasting_plant: bool = True, land_speed_limit: float | None = None):
         super().__init__()
         self._coasting_plant = bool(coasting_plant)
         if not speed_limit > 0:
             raise ValueError(f"speed_limit: must be > 0, got {speed_limit}")
+        if land_speed_limit is not None and not land_speed_limit > 0:
+            raise ValueError(f"land_speed_limit: must be > 0, got {land_speed_limit}")
         self._p = dataclasses.replace(
             parameters, cruise_speed=min(parameters.cruise_speed, speed_limit))
+        self._p_land = None if land_speed_limit is None else dataclasses.replace(
+            parameters, cruise_speed=min(parameters.cruise_speed, land_speed_limit))
         self._sphere = sphere
         self._jets = jets
         self._allocator = JetAllocator(allocation_matrix(jets))
@@ -95,6 +105,7 @@ class WaypointController(LeafSystem):
             {self._waypoints_port.ticket()})
         self._pose_port = self.DeclareVectorInputPort("measured_pose", 3)
         self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
+        self._mode_port = self.DeclareVectorInputPort("mode", 1)
         self._estimate_index = self.DeclareDiscreteState(_ESTIMATE_SIZE)
         self._status_index = self.DeclareDiscreteState(np.array([1.0, 0.0]))
         self._thrust_index = self.DeclareDiscreteState(4)
@@ -110,6 +121,9 @@ class WaypointController(LeafSystem):
 
     def get_measurement_valid_input_port(self):
         return self._valid_port
+
+    def get_mode_input_port(self):
+        return self._mode_port
 
     def get_jet_thrusts_output_port(self):
         return self._thrust_port
@@ -151,6 +165,11 @@ class WaypointController(LeafSystem):
 
     def _update(self, context, discrete_state) -> None:
         p = self._p
+        coasting = self._coasting_plant
+        if self._p_land is not None and self._mode_port.HasValue(context):
+            on_land = self._mode_port.Eval(context)[0] < 0.5
+            p = self._p_land if on_land else self._p
+            coasting = not on_land
         path = self._path_cache.Eval(context)
         measured = np.asarray(self._pose_port.Eval(context), dtype=float)
         valid = bool(self._valid_port.Eval(context)[0] > 0.5)
@@ -174,7 +193,7 @@ class WaypointController(LeafSystem):
 
         thrusts = np.zeros(4)
         if estimate[7] > p.max_dead_reckoning:  # tracking lost too long: hold
-            if self._coasting_plant and estimate[6] > 0.5:
+            if coasting and estimate[6] > 0.5:
                 thrusts = self._brake(estimate)
             else:
                 estimate[3:6] = 0.0
