@@ -54,6 +54,11 @@ Point2 = tuple[float, float]
 
 #: Distance from a vertex, in radii, at which an inflated corner is cut square.
 MITRE_LIMIT = 1.0
+#: Segments per quarter circle of the fine round buffer used where mitred corners
+#: would close a gap the robot fits through.
+FINE_SEGMENTS = 32
+#: Half-side of the weld that closes a pinch point, as a fraction of the map size.
+WELD_FRACTION = 1e-6
 #: Geometric tolerance as a fraction of the map size (1e-9 m on the paper's 2 m maps).
 RELATIVE_TOLERANCE = 5e-10
 #: Pieces of inflated obstacles with less area than this fraction of size^2 are dropped.
@@ -332,29 +337,28 @@ def dump_map(spec: MapSpec) -> str:
 def build_configuration_space(spec: MapSpec) -> ConfigurationSpace:
     """Grow the obstacles and shrink the walls by the robot radius.
 
+    Obstacles are inflated by :func:`inflate_obstacles`, merged, clipped to the
+    shrunken walls, and pinch points (where free space narrows to a point or to
+    less than the map tolerance, e.g. two obstacles touching at a corner) are
+    welded shut by :func:`close_pinches`: touching obstacles are one wall.
+
     Raises:
         MapError: when the start or the goal is inside an (inflated) obstacle or
             closer than the radius to a wall.
     """
     r = spec.robot_radius
+    tolerance = map_tolerance(spec.bounds)
     workspace = box(*spec.bounds)
     real_union = unary_union([Polygon(p) for p in spec.obstacles])
     real_obstacles = tuple(_polygons_of(real_union))
     x_min, y_min, x_max, y_max = spec.bounds
     shrunk = (x_min + r, y_min + r, x_max - r, y_max - r)
     shrunk_box = box(*shrunk)
-    if r > 0:
-        inflated = [
-            Polygon(p).buffer(r, join_style="mitre", mitre_limit=MITRE_LIMIT)
-            for p in spec.obstacles
-        ]
-    else:
-        inflated = [Polygon(p) for p in spec.obstacles]
+    inflated = inflate_obstacles(spec)
     merged = unary_union(inflated).intersection(shrunk_box) if inflated else Polygon()
     min_area = MIN_RELATIVE_AREA * map_size(spec.bounds) ** 2
-    obstacles = tuple(p for p in _polygons_of(merged) if p.area > min_area)
-    free = shrunk_box.difference(unary_union(obstacles)) if obstacles else shrunk_box
-    free = shapely.normalize(free)
+    obstacles = [p for p in _polygons_of(merged) if p.area > min_area]
+    obstacles, free = close_pinches(shrunk_box, obstacles, tolerance)
     for name, p in (("start", spec.start), ("goal", spec.goal)):
         pt = Point(p)
         if not shrunk_box.covers(pt):
@@ -369,9 +373,118 @@ def build_configuration_space(spec: MapSpec) -> ConfigurationSpace:
         workspace=workspace,
         real_obstacles=real_obstacles,
         bounds=shrunk,
-        obstacles=obstacles,
+        obstacles=tuple(obstacles),
         free=free,
     )
+
+
+def inflate_obstacles(spec: MapSpec) -> list[Polygon]:
+    """Each obstacle grown by the robot radius, so that free space is the true one.
+
+    Every obstacle first gets the mitred buffer (corners cut square at
+    ``MITRE_LIMIT`` = 1 radius from the vertex, tangent to the round buffer): it
+    contains the round buffer, so it is safe, and adds one vertex per corner.
+    It can close a gap the disc fits through (by up to 0.41 r at a right angle,
+    more at sharp corners). Wherever it does (two obstacles whose mitred buffers
+    meet although they are more than 2 r apart, an obstacle whose buffer meets
+    a wall more than 2 r away, an obstacle whose mitred buffer has more holes
+    than its round one, or covers the start or goal that the round one leaves
+    free), that obstacle gets a fine round buffer instead: first circumscribed
+    (``FINE_SEGMENTS`` segments per quarter circle, tangent to the circle of
+    radius r, safe), and where that still closes the gap, inscribed (vertices on
+    the circle: it never closes an open gap and dips at most
+    r (1 - cos(pi / (4 FINE_SEGMENTS))) = 3e-4 r into the round buffer).
+    """
+    r = spec.robot_radius
+    polygons = [Polygon(p) for p in spec.obstacles]
+    if r == 0 or not polygons:
+        return polygons
+    tolerance = map_tolerance(spec.bounds)
+    walls = box(*spec.bounds).exterior
+    x_min, y_min, x_max, y_max = spec.bounds
+    shrunk_box = box(x_min + r, y_min + r, x_max - r, y_max - r)
+    ends = [Point(spec.start), Point(spec.goal)]
+    half = math.pi / (4 * FINE_SEGMENTS)
+    levels = [
+        lambda p: p.buffer(r, join_style="mitre", mitre_limit=MITRE_LIMIT),
+        lambda p: p.buffer(r / math.cos(half), quad_segs=FINE_SEGMENTS),
+        lambda p: p.buffer(r, quad_segs=FINE_SEGMENTS),
+    ]
+    level = [0] * len(polygons)
+    shapes = [levels[0](p) for p in polygons]
+    wall_distance = shapely.distance(np.array(polygons, dtype=object), walls)
+    for _ in range(len(levels) - 1):
+        bad: set[int] = set()
+        tree = shapely.STRtree(shapes)
+        left, right = tree.query(shapes, predicate="intersects")
+        for i, j in zip(left.tolist(), right.tolist()):
+            if i < j and polygons[i].distance(polygons[j]) > 2 * r + tolerance:
+                bad.update((i, j))
+        for i, shape in enumerate(shapes):
+            if i in bad:
+                continue
+            if wall_distance[i] > 2 * r + tolerance and not shrunk_box.contains(shape):
+                bad.add(i)
+            elif level[i] == 0 and (
+                len(shape.interiors) > len(levels[2](polygons[i]).interiors)
+                or any(shape.covers(e) and polygons[i].distance(e) > r + tolerance for e in ends)
+            ):
+                bad.add(i)
+        bad = {i for i in bad if level[i] < len(levels) - 1}
+        if not bad:
+            break
+        for i in bad:
+            level[i] += 1
+            shapes[i] = levels[level[i]](polygons[i])
+    return shapes
+
+
+def close_pinches(shrunk_box: Polygon, obstacles: list[Polygon], tolerance: float
+                  ) -> tuple[list[Polygon], Polygon | MultiPolygon]:
+    """Weld shut every point where free space narrows to (nearly) nothing.
+
+    Free space's rings may touch one another at points: two obstacles touching
+    at a corner, a corner touching an edge, an obstacle touching a wall. The
+    closed free set passes through such a point but no robot does. At each
+    contact (rings closer than ``tolerance``) the obstacles inside a square of
+    half-side ``WELD_FRACTION`` x map size around it are replaced by their convex
+    hull, which fills the two narrow wedges there and joins the obstacles into
+    one wall. The weld only adds to the obstacles, so the result stays safe.
+
+    Returns:
+        (obstacles, free space), the obstacles merged and clipped to ``shrunk_box``.
+    """
+    weld = WELD_FRACTION / RELATIVE_TOLERANCE * tolerance
+    frame = box(*shrunk_box.buffer(4 * weld, join_style="mitre").bounds).difference(shrunk_box)
+    blocked = unary_union([frame, *obstacles])
+    for _ in range(20):
+        free = shapely.normalize(shrunk_box.difference(blocked))
+        rings = [ring for poly in _polygons_of(free) for ring in (poly.exterior, *poly.interiors)]
+        if len(rings) < 2:
+            break
+        tree = shapely.STRtree(rings)
+        left, right = tree.query(rings, predicate="dwithin", distance=tolerance)
+        contacts = []
+        for i, j in zip(left.tolist(), right.tolist()):
+            if i >= j:
+                continue
+            meet = shapely.intersection(rings[i], rings[j])
+            points = [g for g in shapely.get_parts(meet) if not g.is_empty]
+            if not points:
+                points = [shapely.shortest_line(rings[i], rings[j]).centroid]
+            contacts += [g.centroid for g in points]
+        if not contacts:
+            break
+        welds = []
+        for c in contacts:
+            square = box(c.x - weld, c.y - weld, c.x + weld, c.y + weld)
+            welds.append(blocked.intersection(square).convex_hull)
+        blocked = unary_union([blocked, *welds])
+    pieces = _polygons_of(blocked.intersection(shrunk_box))
+    min_area = (MIN_RELATIVE_AREA / RELATIVE_TOLERANCE**2) * tolerance**2
+    pieces = [p for p in pieces if p.area > min_area]
+    free = shapely.normalize(shrunk_box.difference(unary_union(pieces))) if pieces else shrunk_box
+    return pieces, shapely.normalize(free)
 
 
 def path_clearance(spec: MapSpec, path: np.ndarray | list) -> float:

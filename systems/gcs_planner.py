@@ -11,13 +11,16 @@ the cells it lies in, and the cells T lies in join T. Each vertex v carries a
 point x_v in its set; an edge u -> v costs ||x_u - x_v|| and requires x_v to lie
 in u's set too, i.e. on the link between the cells. Consecutive points then lie
 in one convex cell, so every segment is collision-free, and because the cells
-tile free space the optimum is the exact shortest path. Drake solves the
-convex relaxation and rounds it (up to ``max_rounded_paths`` paths).
+tile free space the optimum over all cells is the exact shortest path. Drake
+solves the convex relaxation and rounds it (up to ``max_rounded_paths`` paths).
+To bound the cost on big maps it searches only the cells near the Dijkstra
+corridor that can still beat it (see :func:`plan_gcs`; option ``corridor_hops``).
 """
 
 import logging
 
 import numpy as np
+import shapely
 from pydrake.geometry.optimization import (
     GraphOfConvexSets,
     GraphOfConvexSetsOptions,
@@ -37,7 +40,8 @@ from shapely.geometry import Point as ShapelyPoint
 
 from planning.errors import NoPathError, PlanningError
 from planning.maklink import MaklinkGraph
-from planning.planners import register_planner
+from planning.maps import map_tolerance
+from planning.planners import dijkstra_route, register_planner
 
 # Drake logs each rounding step at INFO; keep the planners' output quiet.
 logging.getLogger("drake").setLevel(logging.WARNING)
@@ -48,9 +52,50 @@ def _cell_polyhedron(cell) -> HPolyhedron:
     return HPolyhedron(VPolytope(vertices))
 
 
-def plan_gcs(graph: MaklinkGraph, max_rounded_paths: int = 10
+def corridor_cells(graph: MaklinkGraph, route: list[int]) -> set[int]:
+    """The cells a route of links (0-based, from S to T) passes through."""
+    start_cells, goal_cells = _end_cells(graph)
+    if not route:
+        return start_cells & goal_cells or start_cells | goal_cells
+    cells = set()
+    previous = start_cells
+    for k in route:
+        here = set(graph.link_cells[k])
+        cells |= (previous & here) or previous
+        previous = here
+    cells |= (previous & goal_cells) or goal_cells
+    return cells
+
+
+def _end_cells(graph: MaklinkGraph) -> tuple[set[int], set[int]]:
+    start = ShapelyPoint(graph.cspace.map.start)
+    goal = ShapelyPoint(graph.cspace.map.goal)
+    tolerance = map_tolerance(graph.cspace.map.bounds)
+    cells = np.array(graph.cells, dtype=object)
+    start_cells = set(np.flatnonzero(shapely.distance(cells, start) <= tolerance).tolist())
+    goal_cells = set(np.flatnonzero(shapely.distance(cells, goal) <= tolerance).tolist())
+    return start_cells, goal_cells
+
+
+def plan_gcs(graph: MaklinkGraph, max_rounded_paths: int = 10, corridor_hops: int = 2
              ) -> tuple[np.ndarray, float, list[int]]:
-    """Shortest path from S to T through the MAKLINK cells.
+    """Shortest path from S to T through the MAKLINK cells near the Dijkstra corridor.
+
+    The cost is bounded (the full graph took 79 s and 4.6 GB at 150 obstacles):
+
+    1. GCS is solved on the cells of the Dijkstra route alone (one small convex
+       program, exact for that corridor): its length U bounds the optimum.
+    2. The graph is restricted to the cells within ``corridor_hops`` links of
+       that corridor, and of those, to the cells c whose lower bound
+       d(S, c) + d(c, T) does not exceed U (the others cannot be on a shorter
+       path: an ellipse around S and T). GCS is solved on that graph and the
+       better of the two answers is kept. With ``corridor_hops`` large enough to
+       reach every cell, this is the exact optimum over all cells; with the
+       default 2 it can miss a better corridor far from Dijkstra's.
+
+    Waypoints are projected onto the links they cross (the solver's ~1e-8 m
+    slack never dips into an obstacle) and the path starts and ends exactly at
+    S and T (two points when they share a cell, e.g. S = T).
 
     Returns:
         (points from S to T [m], length [m], 0-based indices of the links crossed).
@@ -60,9 +105,47 @@ def plan_gcs(graph: MaklinkGraph, max_rounded_paths: int = 10
     """
     start = np.asarray(graph.cspace.map.start, dtype=float)
     goal = np.asarray(graph.cspace.map.goal, dtype=float)
+    start_cells, goal_cells = _end_cells(graph)
+    if not start_cells or not goal_cells:
+        raise NoPathError("no collision-free path joins the start and the goal")
+    if start_cells & goal_cells:  # S and T share a convex cell: the straight segment
+        return np.vstack([start, goal]), float(np.linalg.norm(goal - start)), []
+    try:
+        route, _ = dijkstra_route(graph)
+    except NoPathError:
+        raise NoPathError("no collision-free path joins the start and the goal") from None
+    corridor = corridor_cells(graph, route)
+    path, upper, links = _solve(graph, corridor, start_cells, goal_cells, max_rounded_paths)
+    cells = np.array(graph.cells, dtype=object)
+    lower = (shapely.distance(cells, ShapelyPoint(start))
+             + shapely.distance(cells, ShapelyPoint(goal)))
+    neighbours: dict[int, set[int]] = {k: set() for k in range(len(cells))}
+    for pair in graph.link_cells:
+        if len(pair) == 2:
+            neighbours[pair[0]].add(pair[1])
+            neighbours[pair[1]].add(pair[0])
+    near = set(corridor)
+    for _ in range(corridor_hops):
+        near |= {m for c in near for m in neighbours[c]}
+    keep = {c for c in near if lower[c] <= upper * (1 + 1e-9)} | corridor
+    if len(keep) > len(corridor):
+        try:
+            candidate = _solve(graph, keep, start_cells, goal_cells, max_rounded_paths)
+        except NoPathError:
+            candidate = None
+        if candidate is not None and candidate[1] < upper:
+            path, upper, links = candidate
+    return path, upper, links
+
+
+def _solve(graph: MaklinkGraph, subset: set[int], start_cells: set[int], goal_cells: set[int],
+           max_rounded_paths: int) -> tuple[np.ndarray, float, list[int]]:
+    """GCS over the cells in ``subset``: (path [m], length [m], 0-based links crossed)."""
+    start = np.asarray(graph.cspace.map.start, dtype=float)
+    goal = np.asarray(graph.cspace.map.goal, dtype=float)
     gcs = GraphOfConvexSets()
-    cells = [gcs.AddVertex(_cell_polyhedron(c), f"cell{k}") for k, c in enumerate(graph.cells)]
-    polyhedra = [v.set() for v in cells]
+    vertex = {k: gcs.AddVertex(_cell_polyhedron(graph.cells[k]), f"cell{k}")
+              for k in sorted(subset)}
     source = gcs.AddVertex(Point(start), "S")
     target = gcs.AddVertex(Point(goal), "T")
     cost = L2NormCost(np.hstack([np.eye(2), -np.eye(2)]), np.zeros(2))
@@ -79,19 +162,16 @@ def plan_gcs(graph: MaklinkGraph, max_rounded_paths: int = 10
         edge.AddConstraint(Binding[Constraint](constraint, edge.xv()))
         return edge
 
-    for k, (a, b) in enumerate(c for c in graph.link_cells):
-        if len((a, b)) == 2 and a != b:
-            connect(cells[a], cells[b], polyhedra[a])
-            connect(cells[b], cells[a], polyhedra[b])
+    for k, pair in enumerate(graph.link_cells):
+        if len(pair) == 2 and pair[0] != pair[1] and pair[0] in vertex and pair[1] in vertex:
+            a, b = pair
+            connect(vertex[a], vertex[b], vertex[a].set())
+            connect(vertex[b], vertex[a], vertex[b].set())
             link_between[(a, b)] = link_between[(b, a)] = k
-    start_cells = [k for k, c in enumerate(graph.cells) if c.covers(ShapelyPoint(start))]
-    goal_cells = [k for k, c in enumerate(graph.cells) if c.covers(ShapelyPoint(goal))]
-    if not start_cells or not goal_cells:
-        raise NoPathError("no collision-free path joins the start and the goal")
-    for k in start_cells:
-        connect(source, cells[k], None)
-    for k in goal_cells:
-        connect(cells[k], target, polyhedra[k])
+    for k in start_cells & subset:
+        connect(source, vertex[k], None)
+    for k in goal_cells & subset:
+        connect(vertex[k], target, vertex[k].set())
 
     options = GraphOfConvexSetsOptions()
     options.convex_relaxation = True
@@ -101,23 +181,40 @@ def plan_gcs(graph: MaklinkGraph, max_rounded_paths: int = 10
     if not result.is_success():
         raise NoPathError("no collision-free path joins the start and the goal (GCS found none)")
     edges = gcs.GetSolutionPath(source, target, result)
-    points = [start] + [np.asarray(result.GetSolution(e.xv())) for e in edges]
     names = [e.v().name() for e in edges]
     order = [int(n[4:]) for n in names if n.startswith("cell")]
     route = [link_between[(a, b)] for a, b in zip(order[:-1], order[1:])]
+    # Snap each crossing onto its link (the solver satisfies constraints to ~1e-8 m).
+    points = [start]
+    for k, edge in zip(route, edges[1:-1]):
+        link = graph.links[k]
+        x = np.asarray(result.GetSolution(edge.xv()), dtype=float)
+        p0, p1 = np.asarray(link.p0), np.asarray(link.p1)
+        d = p1 - p0
+        gamma = float(np.clip(np.dot(x - p0, d) / np.dot(d, d), 0.0, 1.0))
+        points.append(p0 + gamma * d)
+    points.append(goal)
+    tolerance = map_tolerance(graph.cspace.map.bounds)
     path = [points[0]]
-    for p in points[1:]:
-        if np.linalg.norm(p - path[-1]) > 1e-6:  # solver tolerance
+    for p in points[1:-1]:
+        if np.linalg.norm(p - path[-1]) > tolerance and np.linalg.norm(p - goal) > tolerance:
             path.append(p)
+    path.append(goal)
     path = np.array(path)
     length = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
     return path, length, route
 
 
 def _planner(graph: MaklinkGraph, options: dict) -> tuple[np.ndarray, float, list[int]]:
-    unknown = sorted(set(options) - {"max_rounded_paths"})
+    known = {"max_rounded_paths", "corridor_hops"}
+    unknown = sorted(set(options) - known)
     if unknown:
-        raise PlanningError(f"{unknown[0]}: unknown gcs option; known: max_rounded_paths")
+        raise PlanningError(f"{unknown[0]}: unknown gcs option; known: {', '.join(sorted(known))}")
+    for name, value in options.items():
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 1000:
+            raise PlanningError(f"{name}: expected a whole number in 0..1000, got {value!r}")
+    if options.get("max_rounded_paths", 1) < 1:
+        raise PlanningError("max_rounded_paths: must be >= 1")
     return plan_gcs(graph, **options)
 
 

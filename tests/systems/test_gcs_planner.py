@@ -2,6 +2,8 @@
 
 import math
 
+import numpy as np
+
 import pytest
 
 import systems.gcs_planner  # noqa: F401  (registers "gcs")
@@ -30,3 +32,43 @@ def test_random_maps_match_the_visibility_optimum(seed):
     assert result.length <= 1.05 * exact
     assert not path_collides(spec, result.path, tolerance=1e-6)
     assert path_clearance(spec, result.path) >= spec.robot_radius - 1e-4
+
+
+def test_start_equal_to_goal_gives_two_points():
+    # Issue 9: GCS returned 1 point where the other planners return 2.
+    from planning.maps import parse_map
+
+    spec = parse_map({"bounds": [0, 0, 2, 2], "obstacles": [[[0.8, 0.8], [1.2, 0.8], [1.2, 1.2]]],
+                      "start": [0.3, 0.3], "goal": [0.3, 0.3]})
+    result = plan(spec, "gcs")
+    assert result.path.tolist() == [[0.3, 0.3], [0.3, 0.3]] and result.length == 0.0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_waypoints_lie_on_links_and_ends_are_exact(seed):
+    # Issue 9: waypoints dipped up to 5e-8 m into obstacles; dropping close points could
+    # drop the goal itself.
+    spec = random_map(900 + seed, 30, robot_radius=0.03 * (seed % 2))
+    result = plan(spec, "gcs")
+    assert tuple(result.path[0]) == spec.start and tuple(result.path[-1]) == spec.goal
+    assert not path_collides(spec, result.path, tolerance=1e-12)
+    ends = [(np.asarray(result.graph.links[k - 1].p0), np.asarray(result.graph.links[k - 1].p1))
+            for k in result.route]
+    for p in result.path[1:-1]:
+        # every interior waypoint is on some route link (cross product ~ 0, inside the segment)
+        on = [abs((b - a)[0] * (p - a)[1] - (b - a)[1] * (p - a)[0]) <= 1e-12 * np.linalg.norm(b - a)
+              and -1e-12 <= np.dot(p - a, b - a) <= np.dot(b - a, b - a) * (1 + 1e-12)
+              for a, b in ends]
+        assert any(on)
+
+
+def test_unknown_or_bad_gcs_options_are_refused():
+    from planning.errors import PlanningError
+    from planning.maps import parse_map
+
+    spec = parse_map({"bounds": [0, 0, 2, 2], "obstacles": [], "start": [0.3, 0.3],
+                      "goal": [1.3, 0.3]})
+    with pytest.raises(PlanningError, match="corridor_hops"):
+        plan(spec, "gcs", aco_options={"corridor_hops": -1})
+    with pytest.raises(PlanningError, match="unknown gcs option"):
+        plan(spec, "gcs", aco_options={"hops": 1})
