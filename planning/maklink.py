@@ -43,9 +43,10 @@ from shapely.geometry.polygon import orient
 from shapely.ops import polygonize, unary_union
 
 from planning.errors import MapError
-from planning.maps import ConfigurationSpace
+from planning.maps import ConfigurationSpace, map_size, map_tolerance
 
-#: Distance [m] under which two points are the same point.
+#: Distance [m] under which two points are the same point on a 2 m map; the
+#: construction uses :func:`planning.maps.map_tolerance` (relative to the map size).
 GEOMETRY_TOLERANCE = 1e-9
 #: Each link candidate is trimmed by this much [m] at both ends before the
 #: "strictly inside free space" test.
@@ -144,20 +145,24 @@ def segments_cross(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -
     )
 
 
-def _trimmed(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Segments p-q shortened by _TRIM at both ends, as an (k, 2, 2) array."""
+def _trimmed(p: np.ndarray, q: np.ndarray, trim: float = _TRIM) -> np.ndarray:
+    """Segments p-q shortened by ``trim`` [m] at both ends, as an (k, 2, 2) array."""
     d = q - p
     length = np.linalg.norm(d, axis=1, keepdims=True)
-    trim = np.minimum(_TRIM, 0.25 * length)
+    trim = np.minimum(trim, 0.25 * length)
     u = d / np.where(length > 0, length, 1.0)
     return np.stack([p + trim * u, q - trim * u], axis=1)
 
 
-def strictly_inside(free, p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """True where segment p-q lies in free space touching its boundary at most at its ends."""
+def strictly_inside(free, p: np.ndarray, q: np.ndarray, trim: float = _TRIM) -> np.ndarray:
+    """True where segment p-q lies in free space touching its boundary at most at its ends.
+
+    ``trim`` [m] is cut off both ends before the test (default 1e-7 m; the
+    link construction passes 1e-7 m per 2 m of map size).
+    """
     if len(p) == 0:
         return np.zeros(0, dtype=bool)
-    segs = shapely.linestrings(_trimmed(p, q))
+    segs = shapely.linestrings(_trimmed(p, q, trim))
     return shapely.contains_properly(free, segs)
 
 
@@ -174,6 +179,8 @@ class _Corner:
     start: float  # direction [rad] of the outgoing boundary edge
     span: float  # free-space angle [rad]
     offsets: list[float]
+    prev: np.ndarray | None = None  # the boundary neighbours of the vertex [m]
+    next: np.ndarray | None = None
 
     def largest_gap(self) -> float:
         return max(b - a for a, b in zip(self.offsets[:-1], self.offsets[1:]))
@@ -209,7 +216,8 @@ def free_space_corners(free) -> list[_Corner]:
                 start = math.atan2(nxt[1] - v[1], nxt[0] - v[0])
                 back = math.atan2(prev[1] - v[1], prev[0] - v[0])
                 span = (back - start) % (2 * math.pi)
-                corners.append(_Corner(xy=v, start=start, span=span, offsets=[0.0, span]))
+                corners.append(_Corner(xy=v, start=start, span=span, offsets=[0.0, span],
+                                       prev=prev, next=nxt))
     return corners
 
 
@@ -228,6 +236,8 @@ def construct_free_links(cspace: ConfigurationSpace) -> list[tuple[tuple[float, 
     """
     free = cspace.free
     shapely.prepare(free)
+    tol = map_tolerance(cspace.map.bounds)
+    trim = _TRIM / GEOMETRY_TOLERANCE * tol
     corners = free_space_corners(free)
     by_xy: dict[tuple[float, float], list[_Corner]] = {}
     for c in corners:
@@ -243,38 +253,58 @@ def construct_free_links(cspace: ConfigurationSpace) -> list[tuple[tuple[float, 
 
     # Candidates: nearest vertices and wall feet of every reflex vertex.
     starts, ends = [], []
-    for c in reflex:
-        d = np.linalg.norm(vertices - c.xy, axis=1)
-        order = np.argsort(d, kind="stable")
-        near = [vertices[j] for j in order[: _NEAREST + 1] if d[j] > GEOMETRY_TOLERANCE]
-        for q in [*near, *feet(c.xy)]:
-            if math.dist(q, c.xy) > GEOMETRY_TOLERANCE:
-                starts.append(c.xy)
-                ends.append(q)
+    reflex_xy = np.array([c.xy for c in reflex])
+    for lo in range(0, len(reflex), 256):  # blocks keep the distance matrix small
+        block = reflex_xy[lo:lo + 256]
+        d = np.linalg.norm(vertices[None, :, :] - block[:, None, :], axis=2)
+        order = np.argsort(d, axis=1, kind="stable")[:, : _NEAREST + 1]
+        for row, v in enumerate(block):
+            near = vertices[order[row][d[row, order[row]] > tol]]
+            foot = feet(v)
+            foot = foot[np.linalg.norm(foot - v, axis=1) > tol]
+            q = np.vstack([near, foot])
+            starts.append(np.broadcast_to(v, q.shape))
+            ends.append(q)
+    starts, ends = np.vstack(starts), np.vstack(ends)
     accepted: list[tuple[np.ndarray, np.ndarray]] = []
+    # The accepted links as arrays grown in place (rebuilding them for every
+    # candidate was half the time on big maps).
+    acc_a = np.empty((max(16, 2 * len(reflex)), 2))
+    acc_b = np.empty_like(acc_a)
     seen: set[tuple] = set()
+    grid = _Grid(cspace.bounds, max(1, int(math.sqrt(len(reflex)))), tol)
 
     def try_candidates(p: np.ndarray, q: np.ndarray) -> None:
-        ok = strictly_inside(free, p, q)
+        nonlocal acc_a, acc_b
+        ok = strictly_inside(free, p, q, trim)
         lengths = np.linalg.norm(q - p, axis=1)
-        for j in np.argsort(lengths, kind="stable"):
-            if not ok[j]:
-                continue
-            a, b = p[j], q[j]
-            key = tuple(sorted([(round(a[0], 12), round(a[1], 12)), (round(b[0], 12), round(b[1], 12))]))
+        order = np.argsort(lengths, kind="stable")
+        order = order[ok[order]]
+        pr, qr = np.round(p[order], 12).tolist(), np.round(q[order], 12).tolist()
+        for j, ka, kb in zip(order.tolist(), pr, qr):
+            ka, kb = tuple(ka), tuple(kb)
+            key = (ka, kb) if ka <= kb else (kb, ka)
             if key in seen:
                 continue
+            a, b = p[j], q[j]
             if not _splits_reflex(a, b, by_xy):
                 continue
-            if accepted:
-                acc = np.array([[s, e] for s, e in accepted])
-                if np.any(segments_cross(a, b, acc[:, 0], acc[:, 1])):
-                    continue
+            n = len(accepted)
+            cells = grid.cells(a, b)
+            near = sorted({m for cell in cells for m in grid.members.get(cell, ())})
+            if near and np.any(segments_cross(a, b, acc_a[near], acc_b[near])):
+                continue
             seen.add(key)
+            if n == len(acc_a):
+                acc_a = np.vstack([acc_a, np.empty_like(acc_a)])
+                acc_b = np.vstack([acc_b, np.empty_like(acc_b)])
+            acc_a[n], acc_b[n] = a, b
+            for cell in cells:
+                grid.members.setdefault(cell, []).append(n)
             accepted.append((a, b))
             _record(a, b, by_xy)
 
-    try_candidates(np.array(starts), np.array(ends))
+    try_candidates(starts, ends)
 
     # Fallback for any reflex angle still unsplit: try every point of the subdivision.
     for _ in range(len(reflex) + 1):
@@ -286,7 +316,7 @@ def construct_free_links(cspace: ConfigurationSpace) -> list[tuple[tuple[float, 
         before = len(accepted)
         for c in unresolved:
             targets = np.vstack([points, feet(c.xy)])
-            targets = targets[np.linalg.norm(targets - c.xy, axis=1) > GEOMETRY_TOLERANCE]
+            targets = targets[np.linalg.norm(targets - c.xy, axis=1) > tol]
             try_candidates(np.repeat(c.xy[None, :], len(targets), axis=0), targets)
         if len(accepted) == before:
             break
@@ -295,6 +325,33 @@ def construct_free_links(cspace: ConfigurationSpace) -> list[tuple[tuple[float, 
         where = [round(float(v), 6) for v in unresolved[0].xy]
         raise MapError(f"MAKLINK: cannot split the reflex angle at vertex {where}")
     return [(tuple(map(float, a)), tuple(map(float, b))) for a, b in accepted]
+
+
+class _Grid:
+    """A uniform grid over the map: which accepted links' bounding boxes touch each cell.
+
+    Two segments can cross only where their boxes overlap, so a candidate is
+    tested against the links registered in the cells its box touches (not all).
+    """
+
+    def __init__(self, bounds, cells_per_side: int, margin: float):
+        self.x0, self.y0 = bounds[0], bounds[1]
+        self.n = cells_per_side
+        self.wx = max((bounds[2] - bounds[0]) / cells_per_side, 1e-300)
+        self.wy = max((bounds[3] - bounds[1]) / cells_per_side, 1e-300)
+        self.margin = margin
+        self.members: dict[tuple[int, int], list[int]] = {}
+
+    def _index(self, x: float, y: float) -> tuple[int, int]:
+        i = min(max(int((x - self.x0) / self.wx), 0), self.n - 1)
+        j = min(max(int((y - self.y0) / self.wy), 0), self.n - 1)
+        return i, j
+
+    def cells(self, a: np.ndarray, b: np.ndarray) -> list[tuple[int, int]]:
+        m = self.margin
+        i0, j0 = self._index(min(a[0], b[0]) - m, min(a[1], b[1]) - m)
+        i1, j1 = self._index(max(a[0], b[0]) + m, max(a[1], b[1]) + m)
+        return [(i, j) for i in range(i0, i1 + 1) for j in range(j0, j1 + 1)]
 
 
 def _splits_reflex(a: np.ndarray, b: np.ndarray, by_xy) -> bool:
@@ -320,7 +377,7 @@ def _record(a: np.ndarray, b: np.ndarray, by_xy) -> None:
 
 def _check_given_links(cspace: ConfigurationSpace, links: list[FreeLink]) -> None:
     free = cspace.free
-    grown = free.buffer(GEOMETRY_TOLERANCE, join_style="mitre")
+    grown = free.buffer(map_tolerance(cspace.map.bounds), join_style="mitre")
     for k, link in enumerate(links):
         if not grown.covers(LineString([link.p0, link.p1])):
             raise MapError(f"free_links[{k}] (V{k + 1}): does not lie in free space")
@@ -340,12 +397,15 @@ def derive_cells(cspace: ConfigurationSpace, links: list[FreeLink]) -> list[Poly
     for component in cspace.components():
         for ring in [component.exterior, *component.interiors]:
             lines.append(LineString(ring.coords))
-    lines += [LineString([link.p0, link.p1]) for link in links]
+    if links:
+        ends = np.array([[link.p0, link.p1] for link in links], dtype=float)
+        lines += list(shapely.linestrings(ends))
     noded = unary_union(lines)
     shapely.prepare(free)
+    min_area = 0.25e-12 * map_size(cspace.map.bounds) ** 2  # 1e-12 m^2 on a 2 m map
     cells = []
     for face in polygonize(noded):
-        if face.area > 1e-12 and free.contains(face.representative_point()):
+        if face.area > min_area and free.contains(face.representative_point()):
             cells.append(shapely.normalize(face))
     return cells
 
@@ -381,7 +441,7 @@ def build_maklink_graph(
     midpoints = np.array([link.midpoint for link in free_links]).reshape(-1, 2)
     link_cells: list[tuple[int, ...]] = []
     for k, m in enumerate(midpoints):
-        hits = tree.query(Point(m), predicate="dwithin", distance=GEOMETRY_TOLERANCE)
+        hits = tree.query(Point(m), predicate="dwithin", distance=map_tolerance(cspace.map.bounds))
         if len(hits) == 0:
             raise MapError(f"free_links[{k}] (V{k + 1}): bounds no free-space cell")
         link_cells.append(tuple(sorted(int(h) for h in hits)))

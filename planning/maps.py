@@ -15,13 +15,15 @@ Decisions recorded here:
 - Overlapping (or touching) obstacles are *merged* into one obstacle, both as given
   and after inflation; they are not refused.
 - A closing vertex equal to the first one is accepted and dropped.
-- Obstacles are inflated with a *mitred* buffer whose corners are cut square at
-  ``MITRE_LIMIT`` = 1 radius from the vertex (GEOS truncates at the limit), so
-  each cut is tangent to the round buffer. The inflated polygon contains the
-  round buffer and touches it along every edge and cut: a point outside it is at
-  least ``robot_radius`` from the real obstacle (the disc keeps clear exactly),
-  it is hardly larger than needed (narrow gaps stay open), and each corner adds
-  at most one vertex.
+- Obstacles are inflated by :func:`inflate_obstacles`: a *mitred* buffer whose
+  corners are cut square at ``MITRE_LIMIT`` = 1 radius from the vertex (tangent
+  to the round buffer, so a point outside it is at least ``robot_radius`` from
+  the real obstacle), and a fine round buffer for the obstacles whose mitred
+  corners would close a gap the disc fits through: the free space is the true
+  configuration space, open gaps stay open.
+- Touching obstacles (and obstacles touching a wall) are one wall: pinch points
+  of free space are welded shut by :func:`close_pinches`.
+- Tolerances are relative to the map size (:func:`map_tolerance`).
 - Walls shrink by the radius; inflated obstacles are clipped to the shrunken box.
 """
 

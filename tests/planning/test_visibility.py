@@ -62,3 +62,26 @@ def test_unreachable_goal():
     ]
     with pytest.raises(NoPathError):
         shortest_path(build_configuration_space(spec(obstacles=walled, goal=[1.4, 1.4])))
+
+
+@pytest.mark.parametrize("seed, radius", [(1, 0.0), (2, 0.03), (3, 0.0)])
+def test_bitangent_prefilter_keeps_the_exact_length(seed, radius):
+    # The full visibility graph over every node pair, by brute force, gives the same length.
+    import numpy as np
+    import shapely
+
+    from planning.graph_search import dijkstra
+    from planning.random_maps import random_map
+    from planning.visibility import visibility_nodes
+
+    cspace = build_configuration_space(random_map(500 + seed, 25, convex=seed != 3,
+                                                  robot_radius=radius))
+    nodes = visibility_nodes(cspace)
+    grown = cspace.free.buffer(1e-9, join_style="mitre")
+    i, j = np.triu_indices(len(nodes), k=1)
+    ok = shapely.covers(grown, shapely.linestrings(np.stack([nodes[i], nodes[j]], axis=1)))
+    adjacency = {n: {} for n in range(len(nodes))}
+    for a, b in zip(i[ok], j[ok]):
+        adjacency[a][b] = adjacency[b][a] = float(np.linalg.norm(nodes[a] - nodes[b]))
+    _, brute = dijkstra(adjacency, len(nodes) - 2, len(nodes) - 1)
+    assert shortest_path(cspace)[1] == pytest.approx(brute, abs=1e-12)
