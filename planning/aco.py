@@ -62,6 +62,8 @@ _MIN_DISTANCE = 1e-9  # [m], floor of the eq. 8 distance
 #: the arrays are ants x links).
 MAX_ANTS = 10_000
 MAX_ITERATIONS = 100_000
+#: Default division step of eq. 3 as a fraction of the larger side of the map's bounds.
+STEP_FRACTION = 0.025
 
 
 @dataclasses.dataclass
@@ -86,8 +88,10 @@ class AcoParameters:
         iterations: maximum number of iterations NC (N_cmax of eq. 12). Ours: 100.
         stall_iterations: Step 13 stops when the best length has not improved for
             this many iterations. Ours: 50.
-        step_length: division length of eq. 3 [m] (the paper's second "alpha").
-            Ours: 0.05 m (2.5 % of the paper's field).
+        step_length: division length of eq. 3 [m] (the paper's second "alpha"), or
+            None (the default) for ``STEP_FRACTION`` = 0.025 x the larger side of the
+            map's bounds: 0.05 m on the paper's 2 m maps (so the reproduction is
+            unchanged), 0.25 mm on a 1 cm map, 0.25 m on a 10 m one.
 
     Q and step_length were chosen from a small sweep (Q in {1, 0.01} m, step in
     {0.01, 0.02, 0.05} m) on the two reference maps and 12 seeded random maps;
@@ -104,7 +108,7 @@ class AcoParameters:
     q: float = 0.01
     iterations: int = 100
     stall_iterations: int = 50
-    step_length: float = 0.05
+    step_length: float | None = None
 
     def __post_init__(self) -> None:
         def number(name: str) -> float:
@@ -129,7 +133,8 @@ class AcoParameters:
                 raise ParameterError(f"{name}: must be >= 0, got {getattr(self, name)}")
         if not 0 < number("rho") < 1:
             raise ParameterError(f"rho: must be in (0, 1), got {self.rho}")
-        for name in ("tau0", "delta", "q", "step_length"):
+        names = ("tau0", "delta", "q") + (("step_length",) if self.step_length is not None else ())
+        for name in names:
             if number(name) <= 0:
                 raise ParameterError(f"{name}: must be > 0, got {getattr(self, name)}")
         integer("ants", 1, MAX_ANTS)
@@ -188,6 +193,12 @@ def division_count(length: float, step_length: float) -> int:
     if n % 2:
         n += 1
     return max(n, 2)
+
+
+def default_step_length(graph: MaklinkGraph) -> float:
+    """The division step [m] when none is given: ``STEP_FRACTION`` x the map's larger side."""
+    x_min, y_min, x_max, y_max = graph.cspace.map.bounds
+    return STEP_FRACTION * max(x_max - x_min, y_max - y_min)
 
 
 def evaporation_schedule(rho0: float, iteration: int, max_iterations: int) -> float:
@@ -270,7 +281,8 @@ def optimise_route(
     goal = graph.nodes[graph.goal_node]
     links = [graph.links[k] for k in route]
     d = len(links)
-    counts = [division_count(link.length, p.step_length) for link in links]
+    step = p.step_length if p.step_length is not None else default_step_length(graph)
+    counts = [division_count(link.length, step) for link in links]
     gammas = [np.arange(n + 1) / n for n in counts]
     points = [link.point(g) for link, g in zip(links, gammas)]
     midpoints = [n // 2 for n in counts]

@@ -164,3 +164,32 @@ def test_textbook_optimum_lies_on_the_paper_route(textbook_map):
     exact = 2 * math.hypot(0.4, 0.2) + math.hypot(0.4, 0.4) + math.hypot(0.2, 0.1)
     best = min(plan(textbook_map, "improved-aco", seed=s).length for s in range(5))
     assert best == pytest.approx(exact, abs=1e-9)
+
+
+def test_division_step_is_relative_to_the_map_size(textbook_map):
+    # Issue 9: a fixed 0.05 m step left 3 points per link on a 1 cm map. The default step is
+    # 0.025 x the larger bounds side: exactly 0.05 m on the paper's 2 m maps.
+    from planning.aco import default_step_length
+    from planning.maklink import build_maklink_graph
+    from planning.maps import build_configuration_space, parse_map
+
+    graph = build_maklink_graph(build_configuration_space(textbook_map))
+    assert default_step_length(graph) == pytest.approx(0.05, abs=1e-15)
+    # The same map shrunk to 1 cm: 0.00025 m, and the same division counts as on the 2 m map.
+    data = {"bounds": [0, 0, 0.01, 0.005], "obstacles": [[[0.004, 0.001], [0.006, 0.001],
+                                                          [0.005, 0.004]]],
+            "start": [0.001, 0.001], "goal": [0.009, 0.001]}
+    small = build_maklink_graph(build_configuration_space(parse_map(data)))
+    assert default_step_length(small) == pytest.approx(0.00025)
+    # Scaled x200 it is a 2 m map: step 0.05 m, and every link is divided alike.
+    big_data = {k: (np.asarray(v) * 200).tolist() for k, v in data.items()}
+    big = build_maklink_graph(build_configuration_space(parse_map(big_data)))
+    assert len(big.links) == len(small.links) > 0
+    from planning.aco import division_count
+
+    small_counts = [division_count(k.length, default_step_length(small)) for k in small.links]
+    big_counts = [division_count(k.length, 0.05) for k in big.links]
+    assert small_counts == big_counts and max(small_counts) >= 16
+    result = optimise_route(small, dijkstra_route(small)[0], AcoParameters(iterations=5),
+                            improved=False)
+    assert result.length <= result.initial_length
