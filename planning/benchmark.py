@@ -125,20 +125,97 @@ def summarise_planner(results: dict[str, dict[str, Any]], name: str) -> dict[str
 
 
 def scaling(counts=(5, 10, 20, 50, 100, 200), seeds=(0, 1, 2)) -> dict[str, Any]:
-    """Wall time [s] of each stage (MAKLINK incl. configuration space, Dijkstra, improved ACO)
-    against the number of obstacles, and the fitted growth exponents (log-log slope)."""
-    stages = {"maklink": [], "dijkstra": [], "aco": []}
+    """Wall time [s] of each stage (MAKLINK incl. configuration space, Dijkstra, improved ACO,
+    the exact visibility planner, and gcs when registered) against the number of obstacles,
+    and the fitted growth exponents (log-log slope)."""
+    from planning.planners import _REGISTERED
+
+    stages = {"maklink": [], "dijkstra": [], "aco": [], "visibility": []}
+    if "gcs" in _REGISTERED:
+        stages["gcs"] = []
     for n in counts:
         per_seed = {k: [] for k in stages}
         for seed in seeds:
-            t = stage_times(random_map(7000 + 10 * n + seed, n), seed=seed)
+            spec = random_map(7000 + 10 * n + seed, n)
+            t = stage_times(spec, seed=seed)
             per_seed["maklink"].append(t["cspace_s"] + t["maklink_s"])
             per_seed["dijkstra"].append(t["dijkstra_s"])
             per_seed["aco"].append(t["aco_s"])
+            per_seed["visibility"].append(plan(spec, "visibility").time_s)
+            if "gcs" in stages:
+                per_seed["gcs"].append(plan(spec, "gcs").time_s)
         for k in stages:
             stages[k].append(float(np.median(per_seed[k])))
     exponents = {k: growth_exponent(counts, v) for k, v in stages.items()}
     return {"obstacles": list(counts), "median_time_s": stages, "growth_exponent": exponents}
+
+
+def big_maps(cases=((200, 0.0), (150, 0.03)), seeds=(0, 1, 2)) -> list[dict[str, Any]]:
+    """Planning time [s] of MAKLINK (incl. configuration space), visibility and gcs (when
+    registered) on big random maps, median over seeds: the issue-9 targets."""
+    from planning.planners import _REGISTERED
+
+    rows = []
+    for n, radius in cases:
+        times: dict[str, list[float]] = {"maklink": [], "visibility": [], "gcs": []}
+        for seed in seeds:
+            spec = random_map(7000 + 10 * n + seed, n, robot_radius=radius)
+            t = stage_times(spec, seed=seed, options={"iterations": 1})
+            times["maklink"].append(t["cspace_s"] + t["maklink_s"])
+            times["visibility"].append(plan(spec, "visibility").time_s)
+            if "gcs" in _REGISTERED:
+                times["gcs"].append(plan(spec, "gcs").time_s)
+        rows.append({"obstacles": n, "robot_radius_m": radius, "seeds": len(seeds),
+                     **{f"{k}_s": float(np.median(v)) for k, v in times.items() if v}})
+    return rows
+
+
+def long_routes(counts=(100, 200), seeds=(0, 1, 2), aco_seeds=3) -> list[dict[str, Any]]:
+    """Ant colonies on long routes: length / exact with the relative division step (ours)
+    and with the old fixed 0.05 m step, and how often no ant ever beat the Dijkstra path
+    it starts from (best_iteration 0)."""
+    rows = []
+    for n in counts:
+        for seed in seeds:
+            spec = random_map(7000 + 10 * n + seed, n)
+            exact = plan(spec, "visibility").length
+            dijkstra = plan(spec, "dijkstra")
+            row = {"map": f"n{n}-s{seed}", "route_links": len(dijkstra.route),
+                   "dijkstra_ratio": dijkstra.length / exact}
+            for name in SEEDED:
+                for label, options in (("relative", {}), ("fixed_0.05", {"step_length": 0.05})):
+                    runs = [plan(spec, name, seed=k, aco_options=options) for k in range(aco_seeds)]
+                    row[f"{name}_{label}_ratio"] = float(np.median([r.length / exact for r in runs]))
+                    row[f"{name}_{label}_never_improved"] = sum(r.best_iteration == 0 for r in runs)
+            rows.append(row)
+    return rows
+
+
+def long_routes_markdown(rows: list[dict[str, Any]]) -> str:
+    """A table of :func:`long_routes`."""
+    head = ["map", "route links", "dijkstra / exact"]
+    for name in SEEDED:
+        head += [f"{name} / exact (relative step)", f"{name} / exact (0.05 m step)"]
+    lines = ["| " + " | ".join(head) + " |", "|---|" + "---:|" * (len(head) - 1)]
+    for r in rows:
+        cells = [r["map"], str(r["route_links"]), f"{r['dijkstra_ratio']:.4f}"]
+        for name in SEEDED:
+            for label in ("relative", "fixed_0.05"):
+                cells.append(f"{r[f'{name}_{label}_ratio']:.4f} "
+                             f"({r[f'{name}_{label}_never_improved']} never improved)")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def big_maps_markdown(rows: list[dict[str, Any]]) -> str:
+    """A table of :func:`big_maps`."""
+    lines = ["| obstacles | radius [m] | MAKLINK [s] | visibility [s] | gcs [s] |",
+             "|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        gcs = f"{r['gcs_s']:.3f}" if "gcs_s" in r else "-"
+        lines.append(f"| {r['obstacles']} | {r['robot_radius_m']:g} | {r['maklink_s']:.3f} | "
+                     f"{r['visibility_s']:.3f} | {gcs} |")
+    return "\n".join(lines) + "\n"
 
 
 def growth_exponent(x, y) -> float:

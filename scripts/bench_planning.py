@@ -1,12 +1,17 @@
 """Planner benchmark: every planner against the exact optimum on a map suite, and scaling.
 
-    python scripts/bench_planning.py --out DIR [--small] [--aco-seeds 10] [--no-scaling]
+    python scripts/bench_planning.py --out DIR [--quick | --small] [--aco-seeds 10] [--no-scaling]
 
 Suite: the two reference maps and 60 seeded random maps (5-40 obstacles,
 convex and star-shaped, robot radius 0 and 0.03 m, 3 seeds each); ``--small``
 uses 4 random maps. Planners: dijkstra, aco and improved-aco (``--aco-seeds``
-seeds each), visibility (exact) and gcs (Drake GraphOfConvexSets). Writes
-DIR/results.json, DIR/results.md, DIR/ratios.png and DIR/scaling.png.
+seeds each), visibility (exact) and gcs (Drake GraphOfConvexSets). Also: the
+scaling study (every stage, 5-200 obstacles, fitted exponents), big maps (200
+obstacles, and 150 with a 0.03 m radius: MAKLINK, visibility, gcs) and the ant
+colonies on long routes (100 and 200 obstacles, relative vs fixed 0.05 m step).
+``--quick`` (a few minutes): 12 random maps, 3 ACO seeds, one seed per scaling
+point, big maps and long routes on one seed. Writes DIR/results.json,
+DIR/results.md, DIR/ratios.png and DIR/scaling.png.
 """
 
 from pathlib import Path
@@ -15,8 +20,12 @@ import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
 from diagrams.plotting import ratio_figure, save_figure, scaling_figure
 from diagrams.reports import REFERENCE_MAPS
 from planning.benchmark import (
+    big_maps,
+    big_maps_markdown,
     corridor_summary,
     evaluate,
+    long_routes,
+    long_routes_markdown,
     markdown,
     random_suite,
     scaling,
@@ -33,33 +42,52 @@ def main(argv=None) -> int:
     parser = ArgumentParser(prog="bench_planning.py", description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--small", action="store_true", help="a small suite (for tests)")
-    parser.add_argument("--aco-seeds", type=positive_int, default=10, help="seeds per ant colony (>= 1)")
-    parser.add_argument("--no-scaling", action="store_true", help="skip the scaling study")
+    parser.add_argument("--quick", action="store_true",
+                        help="a few minutes: 12 random maps, 3 ACO seeds, one seed per scaling point")
+    parser.add_argument("--aco-seeds", type=positive_int, default=None,
+                        help="seeds per ant colony (>= 1; default 10, 3 with --quick)")
+    parser.add_argument("--no-scaling", action="store_true",
+                        help="skip the scaling study, big maps and long routes")
     args = parser.parse_args(argv)
+    if args.small and args.quick:
+        raise ValueError("--small and --quick: choose one")
+    aco_seeds = args.aco_seeds or (3 if args.quick else 10)
     out = Path(args.out)
     suite = {name: load_map(path) for name, path in REFERENCE_MAPS.items()}
     if args.small:
         suite.update(random_suite(counts=(5, 20), seeds=(0,), radii=(0.0,)))
+    elif args.quick:
+        suite.update(random_suite(counts=(5, 20, 40), seeds=(0,)))
     else:
         suite.update(random_suite())
     results = {}
     for k, (name, spec) in enumerate(suite.items(), 1):
-        results[name] = evaluate(spec, PLANNERS, args.aco_seeds)
+        results[name] = evaluate(spec, PLANNERS, aco_seeds)
         print(f"\r[{k}/{len(suite)}] {name:<28}", end="", flush=True)
     print()
     summary = {p: summarise_planner(results, p) for p in PLANNERS}
     random_only = {k: v for k, v in results.items() if k not in REFERENCE_MAPS}
     summary_random = {p: summarise_planner(random_only, p) for p in PLANNERS}
+    one_seed = args.small or args.quick
     scale = None if args.no_scaling else scaling(
         counts=(5, 10, 20) if args.small else (5, 10, 20, 50, 100, 200),
-        seeds=(0,) if args.small else (0, 1, 2))
+        seeds=(0,) if one_seed else (0, 1, 2))
+    big = long = None
+    if not (args.no_scaling or args.small):
+        big = big_maps(seeds=(0,) if one_seed else (0, 1, 2))
+        long = long_routes(seeds=(0,) if one_seed else (0, 1, 2), aco_seeds=min(aco_seeds, 3))
     corridor = corridor_summary(random_only)
     table = ("All maps:\n\n" + markdown(summary, None) + "\nRandom maps only:\n\n"
              + markdown(summary_random, scale, corridor))
+    if big:
+        table += "\nBig maps (median time):\n\n" + big_maps_markdown(big)
+    if long:
+        table += "\nLong routes (median length / exact over ACO seeds):\n\n" + long_routes_markdown(long)
     atomic_write_json(out / "results.json", {"maps": results, "summary": summary,
                                              "summary_random": summary_random,
                                              "corridor_random": corridor,
-                                             "scaling": scale})
+                                             "scaling": scale, "big_maps": big,
+                                             "long_routes": long})
     atomic_write_text(out / "results.md", table)
     save_figure(ratio_figure(results, PLANNERS), out / "ratios.png")
     if scale:

@@ -25,6 +25,6 @@ def test_small_planner_benchmark(tmp_path):
         assert s["ratio_median"] >= 1.0 - 1e-6, name
     assert summary["visibility"]["ratio_max"] == pytest.approx(1.0)
     assert summary["dijkstra"]["ratio_median"] > 1.0
-    assert set(data["scaling"]["growth_exponent"]) == {"maklink", "dijkstra", "aco"}
+    assert set(data["scaling"]["growth_exponent"]) == {"maklink", "dijkstra", "aco", "visibility", "gcs"}
     assert (tmp_path / "scaling.png").exists() and (tmp_path / "ratios.png").exists()
     assert "Dijkstra corridor" in (tmp_path / "results.md").read_text()
