@@ -64,8 +64,10 @@ Point2 = tuple[float, float]
 
 #: Distance from a vertex, in radii, at which an inflated corner is cut square.
 MITRE_LIMIT = 1.0
-#: Segments per quarter circle of the fine round buffer used where mitred corners
-#: would close a gap the robot fits through.
+#: Segments per quarter circle of the round buffers tried, coarse to fine, where mitred
+#: corners would close a gap the robot fits through (chords tangent to the circle)...
+CIRCUMSCRIBED_SEGMENTS = (2, 4, 8, 16, 32)
+#: ... and of the last resort, whose vertices lie on the circle (it never closes a gap).
 FINE_SEGMENTS = 32
 #: Half-side of the weld that closes a pinch point, as a fraction of the map size.
 WELD_FRACTION = 1e-6
@@ -439,11 +441,12 @@ def inflate_obstacles(spec: MapSpec) -> list[Polygon]:
     meet although they are more than 2 r apart, an obstacle whose buffer meets
     a wall more than 2 r away, an obstacle whose mitred buffer has more holes
     than its round one, or covers the start or goal that the round one leaves
-    free), that obstacle gets a fine round buffer instead: first circumscribed
-    (``FINE_SEGMENTS`` segments per quarter circle, tangent to the circle of
-    radius r, safe), and where that still closes the gap, inscribed (vertices on
-    the circle: it never closes an open gap and dips at most
-    r (1 - cos(pi / (4 FINE_SEGMENTS))) = 3e-4 r into the round buffer).
+    free), that obstacle gets a round buffer instead, circumscribed (chords
+    tangent to the circle of radius r, so still safe) with the fewest segments
+    per quarter circle of ``CIRCUMSCRIBED_SEGMENTS`` (2 to 32) that keeps the
+    gap open, and where even 32 close it, inscribed (vertices on the circle: it
+    never closes an open gap and dips at most r (1 - cos(pi / 128)) = 3e-4 r
+    into the round buffer). Few segments keep the MAKLINK graph small.
     """
     r = spec.robot_radius
     polygons = [Polygon(p) for p in spec.obstacles]
@@ -454,14 +457,19 @@ def inflate_obstacles(spec: MapSpec) -> list[Polygon]:
     x_min, y_min, x_max, y_max = spec.bounds
     shrunk_box = box(x_min + r, y_min + r, x_max - r, y_max - r)
     ends = [Point(spec.start), Point(spec.goal)]
-    half = math.pi / (4 * FINE_SEGMENTS)
-    levels = [
-        lambda p: p.buffer(r, join_style="mitre", mitre_limit=MITRE_LIMIT),
-        lambda p: p.buffer(r / math.cos(half), quad_segs=FINE_SEGMENTS),
-        lambda p: p.buffer(r, quad_segs=FINE_SEGMENTS),
-    ]
+    levels = [lambda p: p.buffer(r, join_style="mitre", mitre_limit=MITRE_LIMIT)]
+    for q in CIRCUMSCRIBED_SEGMENTS:  # round, chords tangent to the circle of radius r
+        levels.append(lambda p, q=q: p.buffer(r / math.cos(math.pi / (4 * q)), quad_segs=q))
+    levels.append(lambda p: p.buffer(r, quad_segs=FINE_SEGMENTS))  # vertices on the circle
     level = [0] * len(polygons)
     shapes = [levels[0](p) for p in polygons]
+    true_holes: dict[int, int] = {}
+
+    def holes(i: int) -> int:  # holes of the (inscribed) round buffer: pockets that are real
+        if i not in true_holes:
+            true_holes[i] = len(levels[-1](polygons[i]).interiors)
+        return true_holes[i]
+
     wall_distance = shapely.distance(np.array(polygons, dtype=object), walls)
     for _ in range(len(levels) - 1):
         bad: set[int] = set()
@@ -475,10 +483,9 @@ def inflate_obstacles(spec: MapSpec) -> list[Polygon]:
                 continue
             if wall_distance[i] > 2 * r + tolerance and not shrunk_box.contains(shape):
                 bad.add(i)
-            elif level[i] == 0 and (
-                len(shape.interiors) > len(levels[2](polygons[i]).interiors)
-                or any(shape.covers(e) and polygons[i].distance(e) > r + tolerance for e in ends)
-            ):
+            elif any(shape.covers(e) and polygons[i].distance(e) > r + tolerance for e in ends):
+                bad.add(i)
+            elif shape.interiors and len(shape.interiors) > holes(i):
                 bad.add(i)
         bad = {i for i in bad if level[i] < len(levels) - 1}
         if not bad:

@@ -79,7 +79,9 @@ def test_textbook_x2_is_the_textbook_map_doubled():
 
 def test_the_original_textbook_map_cannot_take_the_hull():
     # Between its obstacles it admits a disc of radius just under 0.1 m: at 0.1 m the
-    # only way is round the outside (3.7 m), and a 0.14 m hull finds no path at all.
+    # only way is round the outside (3.7 m); a 0.14 m hull still just fits round the outside
+    # (3.85 m; with the true configuration space of issue 9 - mitred corners had closed the
+    # 0.3 m gap between the corner (1.7, 0.4) and the right wall), and 0.15 m finds no path.
     # The x2 copy takes the hull plus a 3 cm margin on a path close to twice the
     # original's exact optimum (1.684 m).
     from planning.errors import NoPathError
@@ -89,7 +91,8 @@ def test_the_original_textbook_map_cannot_take_the_hull():
     b = load_map(ROOT / "data" / "maps" / "textbook-map-x2.yaml")
     assert plan(a.with_changes(robot_radius=0.09, free_links=None), "visibility").length < 2.0
     assert plan(a.with_changes(robot_radius=0.10, free_links=None), "visibility").length > 3.7
+    assert plan(a.with_changes(robot_radius=0.14, free_links=None), "visibility").length > 3.8
     with pytest.raises(NoPathError):
-        plan(a.with_changes(robot_radius=0.14, free_links=None), "visibility")
+        plan(a.with_changes(robot_radius=0.15, free_links=None), "visibility")
     scaled = plan(b.with_changes(robot_radius=0.17, free_links=None), "visibility").length
     assert 2 * 1.6837 < scaled < 2 * 1.6837 * 1.1
