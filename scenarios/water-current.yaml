@@ -1,7 +1,9 @@
 # The textbook map scaled x2 (a 4 x 4 m pool) in water with a 2 cm/s current flowing towards -y (about a
 # fifth of the cruise speed), its speed swinging by +-50 % over 20 s. The current
-# pushes the robot towards the lower triangle in the 0.4 m gap before the goal, so
-# the planning margin is 5 cm (3 cm let the hull touch it).
+# pushes the robot towards the lower triangle in the 0.4 m gap before the goal. The
+# planning margin is 6 cm: with the true configuration space (issue 9) a 5 cm plan
+# threads that gap diagonally with 1 cm to spare and the current pushes the hull onto
+# the lower triangle; at 6 cm (0.2 m radius) the gap is closed and the robot goes round.
 name: water-current
 map:
   file: ../data/maps/textbook-map-x2.yaml
@@ -9,7 +11,7 @@ random_seed: 3
 simulation_duration: 120.0
 planner:
   kind: improved-aco
-  safety_margin: 0.05
+  safety_margin: 0.06
 plant:
   kind: water
 sensor:
