@@ -49,15 +49,20 @@ Interpretations of the paper, applied consistently:
 
 
 import bisect
+import collections
 import dataclasses
 import itertools
 import math
-from typing import Any
+import operator
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from planning.errors import ParameterError
 from planning.maklink import MaklinkGraph
+
+if TYPE_CHECKING:
+    from planning.cost import TravelCost
 
 _MIN_DISTANCE = 1e-9  # [m], floor of the eq. 8 distance
 #: Upper limits of the colony size and the iteration count (memory and time stay sane:
@@ -94,6 +99,13 @@ class AcoParameters:
             None (the default) for ``STEP_FRACTION`` = 0.025 x the larger side of the
             map's bounds: 0.05 m on the paper's 2 m maps (so the reproduction is
             unchanged), 0.25 mm on a 1 cm map, 0.25 m on a 10 m one.
+        batched: move the ants of one link together (ours; default False, the
+            paper's order). All ants on a link choose from the pheromone as it
+            stood when they reached it, and the local update (eq. 9) of a point
+            chosen c times is applied at once, as its c-fold composition
+            tau <- (1 - rho)^c tau + (1 - (1 - rho)^c) tau0. Same random draws,
+            less work per ant: faster per iteration, slightly different colonies
+            (``scripts/bench_aco.py`` measures both).
 
     Q and step_length were chosen from a small sweep (Q in {1, 0.01} m, step in
     {0.01, 0.02, 0.05} m) on the two reference maps and 12 seeded random maps;
@@ -111,6 +123,7 @@ class AcoParameters:
     iterations: int = 100
     stall_iterations: int = 50
     step_length: float | None = None
+    batched: bool = False
 
     def __post_init__(self) -> None:
         def number(name: str) -> float:
@@ -142,6 +155,8 @@ class AcoParameters:
         integer("ants", 1, MAX_ANTS)
         integer("iterations", 1, MAX_ITERATIONS)
         integer("stall_iterations", 1, MAX_ITERATIONS)
+        if not isinstance(self.batched, bool):
+            raise ParameterError(f"batched: expected true or false, got {self.batched!r}")
 
     @classmethod
     def from_options(cls, options: dict[str, Any]) -> "AcoParameters":
@@ -273,6 +288,49 @@ def weighted_choice(tau: list[float], eta_beta: list[float], alpha: float,
     return min(int(draw * len(c)), len(c) - 1)
 
 
+def batched_choice(tau: list[float], eta_rows: list[list[float]], alpha: float, rho: float,
+                   tau0: float, feedback: list[float] | None, draws: list[float]) -> list[int]:
+    """Every ant's point on one link from the same pheromone, then the local updates at once.
+
+    Ant k chooses ``weighted_choice(tau, eta_rows[k], alpha, feedback, draws[k])`` with
+    ``tau`` as it stood when the ants reached the link (none sees another's local
+    update). A point chosen c times then gets eq. 9 c times, composed:
+    tau <- (1 - rho)^c tau + (1 - (1 - rho)^c) tau0. Updates ``tau`` in place.
+    """
+    base = tau if alpha == 1 else [t**alpha for t in tau]
+    chosen = []
+    last = len(tau) - 1
+    for eta_beta, draw in zip(eta_rows, draws):
+        if feedback is None:
+            c = list(itertools.accumulate(map(operator.mul, base, eta_beta)))
+        else:
+            c = list(itertools.accumulate(map(operator.mul, map(operator.mul, base, eta_beta),
+                                              feedback)))
+        total = c[-1]
+        if total > 0 and math.isfinite(total):
+            chosen.append(min(bisect.bisect_right(c, draw * total), last))
+        else:
+            chosen.append(min(int(draw * len(c)), last))
+    for j, count in collections.Counter(chosen).items():
+        keep = (1.0 - rho) ** count
+        tau[j] = keep * tau[j] + (1.0 - keep) * tau0
+    return chosen
+
+
+def _step_costs(a: np.ndarray, b: np.ndarray, cost) -> np.ndarray:
+    """Cost [m] of each step from a point of ``a`` (k x 2) to one of ``b`` (l x 2): k x l.
+
+    The length without a weighted cost model, else the travel time (exact under the
+    model) as a land-equivalent length.
+    """
+    if cost is None:
+        return np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
+    k, n = len(a), len(b)
+    starts = np.repeat(a, n, axis=0)
+    ends = np.tile(b, (k, 1))
+    return cost.equivalent_length(cost.segment_times(starts, ends)).reshape(k, n)
+
+
 def optimise_route(
     graph: MaklinkGraph,
     route: list[int],
@@ -280,6 +338,7 @@ def optimise_route(
     *,
     improved: bool,
     seed: int | np.random.Generator = 0,
+    cost: "TravelCost | None" = None,
 ) -> AcoResult:
     """Optimise one point on each free link of ``route`` (Steps 1-13 of the paper).
 
@@ -289,6 +348,12 @@ def optimise_route(
         parameters: ant colony parameters (defaults: the paper's).
         improved: the improved optimiser (eqs. 12-16) if True, else the traditional one.
         seed: seed of a ``numpy.random.Generator`` (or the generator itself).
+        cost: the path cost model (:mod:`planning.cost`). None or a uniform (all-land)
+            model: the walk's cost is its length [m], as in the paper. Otherwise the
+            walk's cost L, in eqs. 8, 11 and 16, is its travel time as a
+            land-equivalent length (time x land speed, [m], so Q keeps its unit):
+            eta = 1 / that cost of the step, and ``length``, ``history`` and the
+            other lengths of the result are such equivalent lengths.
 
     Returns:
         The best walk found and its convergence history.
@@ -305,28 +370,35 @@ def optimise_route(
     points = [link.point(g) for link, g in zip(links, gammas)]
     midpoints = [n // 2 for n in counts]
 
+    weighted = cost is not None and not cost.uniform
+    # Cost [m] of every step between the points of consecutive links (S first, T last).
+    previous = [start[None, :]] + points
+    following = points + [goal[None, :]]
+    legs = [_step_costs(a, b, cost if weighted else None) for a, b in zip(previous, following)]
+    # Crossing time on the route, a constant of every walk (each shoreline portal is crossed).
+    shore = getattr(graph, "link_is_shore", None)
+    fixed = 0.0
+    if weighted and shore is not None:
+        fixed = cost.equivalent_length(cost.crossing_time * sum(shore[k] for k in route))
+
     def walk_length(choice: np.ndarray) -> np.ndarray:
-        """Lengths of walks given an (ants x d) array of point indices."""
-        full = np.empty((len(choice), d + 2, 2))
-        full[:, 0], full[:, -1] = start, goal
-        for i in range(d):
-            full[:, i + 1] = points[i][choice[:, i]]
-        return np.sum(np.linalg.norm(np.diff(full, axis=1), axis=2), axis=1)
+        """Costs [m] of walks given an (ants x d) array of point indices."""
+        zero = np.zeros(len(choice), dtype=int)
+        steps = [legs[0][zero, choice[:, 0]]]
+        steps += [legs[i][choice[:, i - 1], choice[:, i]] for i in range(1, d)]
+        steps.append(legs[d][choice[:, d - 1], zero])
+        total = np.sum(np.stack(steps, axis=1), axis=1)
+        return total + fixed if fixed else total
 
     best_choice = np.array(midpoints, dtype=int)
-    initial_length = float(walk_length(best_choice[None, :])[0]) if d else float(
-        np.linalg.norm(goal - start))
     if d == 0:
+        initial_length = float(legs[0][0, 0]) + fixed
         path = np.vstack([start, goal])
         return AcoResult(path, initial_length, [], [], [], [], 0, 0, initial_length)
+    initial_length = float(walk_length(best_choice[None, :])[0])
 
     # eta^beta between every point of link i-1 (or S) and every point of link i (eq. 8).
-    previous = [start[None, :]] + points[:-1]
-    eta_beta = [
-        np.power(1.0 / np.maximum(np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2),
-                                  _MIN_DISTANCE), p.beta)
-        for a, b in zip(previous, points)
-    ]
+    eta_beta = [np.power(1.0 / np.maximum(legs[i], _MIN_DISTANCE), p.beta) for i in range(d)]
     eta_lists = [e.tolist() for e in eta_beta]
     tau = [np.full(n + 1, p.tau0) for n in counts]
     phi = [np.zeros(n + 1) for n in counts]
@@ -344,6 +416,13 @@ def optimise_route(
         draws = rng.random((d, m))
         at = [0] * m  # index of each ant's point on the previous link (S: 0)
         for i in range(d):
+            if p.batched:  # all ants of the link from the same pheromone (AcoParameters.batched)
+                tau_i, eta_i = tau[i].tolist(), eta_lists[i]
+                at = batched_choice(tau_i, [eta_i[k] for k in at], p.alpha, p.rho, p.tau0,
+                                    neg[i].tolist() if improved else None, draws[i].tolist())
+                choice[:, i] = at
+                tau[i][:] = tau_i
+                continue
             # Plain floats in this hot loop: the same arithmetic as transition_weights and
             # roulette (same products, sequential cumulative sum), several times faster.
             tau_i, eta_i = tau[i].tolist(), eta_lists[i]

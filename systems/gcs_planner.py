@@ -15,6 +15,12 @@ tile free space the optimum over all cells is the exact shortest path. Drake
 solves the convex relaxation and rounds it (up to ``max_rounded_paths`` paths).
 To bound the cost on big maps it searches only the cells near the Dijkstra
 corridor that can still beat it (see :func:`plan_gcs`; option ``corridor_hops``).
+
+On a map with water the graph is the terrain graph of :mod:`planning.terrain`:
+its cells are convex and each lies in one terrain, so an edge u -> v costs
+||x_u - x_v|| / speed(terrain of u), plus the crossing time when u and v lie in
+different terrains, and the program is exact for the weighted-region (travel
+time) problem up to the rounding (and the corridor restriction).
 """
 
 import logging
@@ -34,6 +40,7 @@ from pydrake.solvers import (
     Cost,
     L2NormCost,
     LinearConstraint,
+    LinearCost,
     LinearEqualityConstraint,
 )
 from shapely.geometry import Point as ShapelyPoint
@@ -117,8 +124,12 @@ def plan_gcs(graph: MaklinkGraph, max_rounded_paths: int = 10, corridor_hops: in
     corridor = corridor_cells(graph, route)
     path, upper, links = _solve(graph, corridor, start_cells, goal_cells, max_rounded_paths)
     cells = np.array(graph.cells, dtype=object)
-    lower = (shapely.distance(cells, ShapelyPoint(start))
-             + shapely.distance(cells, ShapelyPoint(goal)))
+    travel = getattr(graph, "cost", None)
+    slowest_weight = 1.0  # cost per metre at the fastest speed: lower bounds stay valid
+    if travel is not None and not travel.uniform:
+        slowest_weight = min(travel.weight(True), travel.weight(False))
+    lower = slowest_weight * (shapely.distance(cells, ShapelyPoint(start))
+                              + shapely.distance(cells, ShapelyPoint(goal)))
     neighbours: dict[int, set[int]] = {k: set() for k in range(len(cells))}
     for pair in graph.link_cells:
         if len(pair) == 2:
@@ -140,7 +151,10 @@ def plan_gcs(graph: MaklinkGraph, max_rounded_paths: int = 10, corridor_hops: in
 
 def _solve(graph: MaklinkGraph, subset: set[int], start_cells: set[int], goal_cells: set[int],
            max_rounded_paths: int) -> tuple[np.ndarray, float, list[int]]:
-    """GCS over the cells in ``subset``: (path [m], length [m], 0-based links crossed)."""
+    """GCS over the cells in ``subset``: (path [m], cost, 0-based links crossed).
+
+    The cost is the length [m] on an all-land map, else the program's travel cost.
+    """
     start = np.asarray(graph.cspace.map.start, dtype=float)
     goal = np.asarray(graph.cspace.map.goal, dtype=float)
     gcs = GraphOfConvexSets()
@@ -148,12 +162,26 @@ def _solve(graph: MaklinkGraph, subset: set[int], start_cells: set[int], goal_ce
               for k in sorted(subset)}
     source = gcs.AddVertex(Point(start), "S")
     target = gcs.AddVertex(Point(goal), "T")
-    cost = L2NormCost(np.hstack([np.eye(2), -np.eye(2)]), np.zeros(2))
+    travel = getattr(graph, "cost", None)
+    weighted = travel is not None and not travel.uniform
+    in_water = getattr(graph, "cell_in_water", None)
+    vertex_cell = {v.id(): k for k, v in vertex.items()}
+
+    def weight(u) -> float:
+        k = vertex_cell.get(u.id())
+        return 1.0 if not weighted or k is None else travel.weight(in_water[k])
+
+    difference = np.hstack([np.eye(2), -np.eye(2)])
     link_between: dict[tuple[int, int], int] = {}
 
     def connect(u, v, u_set):
         edge = gcs.AddEdge(u, v)
+        cost = L2NormCost(weight(u) * difference, np.zeros(2))
         edge.AddCost(Binding[Cost](cost, np.concatenate([edge.xu(), edge.xv()])))
+        ku, kv = vertex_cell.get(u.id()), vertex_cell.get(v.id())
+        if weighted and ku is not None and kv is not None and in_water[ku] != in_water[kv]:
+            crossing = LinearCost(np.zeros(2), travel.crossing_time)
+            edge.AddCost(Binding[Cost](crossing, edge.xv()))
         if isinstance(u_set, HPolyhedron):
             A, b = u_set.A(), u_set.b()
             constraint = LinearConstraint(A, np.full(len(b), -np.inf), b)
@@ -202,7 +230,7 @@ def _solve(graph: MaklinkGraph, subset: set[int], start_cells: set[int], goal_ce
     path.append(goal)
     path = np.array(path)
     length = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
-    return path, length, route
+    return path, (float(result.get_optimal_cost()) if weighted else length), route
 
 
 def _planner(graph: MaklinkGraph, options: dict) -> tuple[np.ndarray, float, list[int]]:
