@@ -54,7 +54,7 @@ class ControllerParameters:
     # K_V of the world-frame velocity loop [N s/m]. 10, not 15: at 15 the loop asked for
     # more than the jets give at a few cm/s of velocity error and the jets sat at T_max
     # most of the time; 10 keeps the closed loop (m + a) / K_V = 1.7 s, below the
-    # sphere's open-loop time constant (2.3 s at top speed) (sweep in README, issue 8).
+    # sphere's open-loop time constant (2.4 s at top speed) (sweep in README, issue 8).
     velocity_kp: float = 10.0
     force_deadband: float = 0.02  # below this force [N] the heading is held
     # Distance at which the goal counts as reached, once still [m]. The braking
@@ -150,9 +150,20 @@ def cross_track_distance(waypoints: np.ndarray, position: np.ndarray) -> np.ndar
     return float(distance[0]) if np.ndim(position) == 1 else distance
 
 
+#: The largest velocity correction per sample, as a fraction of the velocity error [-].
+_BETA_GAP_LIMIT = 1.0
+
+
 def alpha_beta_update(pose: np.ndarray, rate: np.ndarray, measured: np.ndarray, valid: bool,
-                      dt: float, alpha: float, beta: float) -> tuple[np.ndarray, np.ndarray]:
+                      dt: float, alpha: float, beta: float, since: float | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
     """One alpha-beta filter step on (x, y, psi) and their world-frame rates.
+
+    ``since`` is the time since the last correction [s] (default ``dt``: the previous
+    tick had a valid sample). After a gap the residual has grown over ``since``, so the
+    velocity correction is beta residual / since: a fraction beta of the velocity error
+    whatever the gap (with beta / dt a gap of k ticks multiplied it by k, and past
+    k = (4 - 2 alpha) / beta the filter overshot).
 
     Returns the new (pose, rate). The heading residual is wrapped.
     """
@@ -164,7 +175,10 @@ def alpha_beta_update(pose: np.ndarray, rate: np.ndarray, measured: np.ndarray, 
     residual[2] = wrap_angle(residual[2])
     new_pose = predicted + alpha * residual
     new_pose[2] = wrap_angle(new_pose[2])
-    new_rate = rate + (beta / dt) * residual
+    gap = dt if since is None else since
+    # beta per tick of dt (as without a gap: the residual grew over gap / dt ticks), but
+    # at most _BETA_GAP_LIMIT per sample, so the velocity error never grows.
+    new_rate = rate + (min(beta * gap / dt, _BETA_GAP_LIMIT) / gap) * residual
     return new_pose, new_rate
 
 
