@@ -43,12 +43,14 @@ from pydrake.solvers import (
     LinearCost,
     LinearEqualityConstraint,
 )
+from shapely.geometry import LineString
 from shapely.geometry import Point as ShapelyPoint
 
 from planning.errors import NoPathError, PlanningError
 from planning.maklink import MaklinkGraph
 from planning.maps import map_tolerance
 from planning.planners import dijkstra_route, register_planner
+from planning.visibility import shortest_path
 
 # Drake logs each rounding step at INFO; keep the planners' output quiet.
 logging.getLogger("drake").setLevel(logging.WARNING)
@@ -74,6 +76,18 @@ def corridor_cells(graph: MaklinkGraph, route: list[int]) -> set[int]:
     return cells
 
 
+def _visibility_cells(graph: MaklinkGraph) -> set[int]:
+    """The cells the exact shortest (visibility) path passes through: a second corridor."""
+    try:
+        path, _ = shortest_path(graph.cspace)
+    except NoPathError:
+        return set()
+    tree = shapely.STRtree(list(graph.cells))
+    line = LineString(path) if len(path) > 1 else ShapelyPoint(path[0])
+    return {int(k) for k in tree.query(line.buffer(map_tolerance(graph.cspace.map.bounds)),
+                                        predicate="intersects")}
+
+
 def _end_cells(graph: MaklinkGraph) -> tuple[set[int], set[int]]:
     start = ShapelyPoint(graph.cspace.map.start)
     goal = ShapelyPoint(graph.cspace.map.goal)
@@ -90,15 +104,18 @@ def plan_gcs(graph: MaklinkGraph, max_rounded_paths: int = 10, corridor_hops: in
 
     The cost is bounded (the full graph took 79 s and 4.6 GB at 150 obstacles):
 
-    1. GCS is solved on the cells of the Dijkstra route alone (one small convex
-       program, exact for that corridor): its length U bounds the optimum.
+    1. GCS is solved on the cells of the Dijkstra route and of the exact shortest
+       (visibility) path alone (one small convex program, exact for that
+       corridor): its cost U bounds the optimum. On an all-land map this already
+       is the optimum; on a map with water the shortest path is only a seed.
     2. The graph is restricted to the cells within ``corridor_hops`` links of
        that corridor, and of those, to the cells c whose lower bound
        d(S, c) + d(c, T) does not exceed U (the others cannot be on a shorter
        path: an ellipse around S and T). GCS is solved on that graph and the
        better of the two answers is kept. With ``corridor_hops`` large enough to
        reach every cell, this is the exact optimum over all cells; with the
-       default 2 it can miss a better corridor far from Dijkstra's.
+       default 2 it can miss a better corridor far from both seeds (possible
+       only on maps with water).
 
     Waypoints are projected onto the links they cross (the solver's ~1e-8 m
     slack never dips into an obstacle) and the path starts and ends exactly at
@@ -121,7 +138,7 @@ def plan_gcs(graph: MaklinkGraph, max_rounded_paths: int = 10, corridor_hops: in
         route, _ = dijkstra_route(graph)
     except NoPathError:
         raise NoPathError("no collision-free path joins the start and the goal") from None
-    corridor = corridor_cells(graph, route)
+    corridor = corridor_cells(graph, route) | _visibility_cells(graph)
     path, upper, links = _solve(graph, corridor, start_cells, goal_cells, max_rounded_paths)
     cells = np.array(graph.cells, dtype=object)
     travel = getattr(graph, "cost", None)
