@@ -8,42 +8,68 @@ A sweep file (YAML)::
     axes:                                         # dotted scenario field -> values
       planner.kind: [aco, improved-aco, dijkstra]
       sensor.ndi.dropout_probability: [0.0, 0.2]
+    imports: [my_kinds]                           # optional: modules that register kinds
 
 Each run builds its diagram inside the worker process (Drake diagrams are not
 picklable), so any ``concurrent.futures`` executor works: local processes with
 the ``spawn`` start method by default, or a Dask cluster's executor. Every
-finished run is appended at once as one JSON line to ``runs.jsonl``; a
-``--resume`` skips the runs already there (a torn last line from a crash is
-ignored and that run is done again).
+finished run is appended at once as one JSON line to ``runs.jsonl``.
+
+Identity and resume: ``sweep.json`` records what the sweep is (hashes of the
+resolved base scenario with its map, the overrides, the axes, the seeds and the
+code version) and the wall time of every invocation. Each run's id ends with a
+hash of its fully resolved scenario. ``--resume`` refuses a folder written by a
+different sweep and names what differs; otherwise it skips the runs already in
+``runs.jsonl`` (a torn last line from a crash is dropped and that run redone).
+
+Robustness of local runs: workers ignore Ctrl-C (the parent stops them), exit
+when their parent dies, and a worker that dies (killed, out of memory, crashed)
+breaks only its own run: the pool is rebuilt and the lost runs are retried; a
+run that kills its worker twice is recorded as failed with that error.
 """
 
 import concurrent.futures
+import ctypes
 import dataclasses
+import hashlib
+import importlib
 import itertools
 import json
 import math
 import multiprocessing
 import os
+import signal
 import sys
+import threading
 import time
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 import numpy as np
 import yaml
 
-from diagrams.scenario import ScenarioError, load_scenario
-from planning.io import load_yaml, read_text
+from diagrams.scenario import ScenarioError, load_scenario, resolve_map
+from planning.io import atomic_write_json, load_yaml, read_text
+from planning.maps import to_dict
 
+ROOT = Path(__file__).resolve().parents[1]
+
+#: Summary metrics: summary key, label with the unit used in summary.md and the box plots,
+#: scale from SI to that unit.
 METRICS = (
-    ("time_to_goal_s", "time to goal [s]"),
-    ("max_cross_track_error_m", "max cross-track error [m]"),
-    ("hull_clearance_m", "hull clearance [m]"),
+    ("time_to_goal_s", "time to goal [s]", 1.0),
+    ("planned_length_m", "planned length [m]", 1.0),
+    ("travelled_length_m", "travelled length [m]", 1.0),
+    ("max_cross_track_error_m", "max cross-track error [mm]", 1000.0),
+    ("hull_clearance_m", "hull clearance [mm]", 1000.0),
 )
+IDENTITY_PARTS = ("base_scenario", "overrides", "axes", "seeds", "imports", "code_version")
+KILLED_TWICE = "its worker process died twice while running it (killed or crashed)"
 
 
 class SweepError(ValueError):
-    """A sweep file is malformed."""
+    """A sweep file is malformed, or an output folder belongs to another sweep."""
 
 
 @dataclasses.dataclass
@@ -54,19 +80,84 @@ class Sweep:
     seeds: list[int]
     overrides: dict[str, Any]
     axes: dict[str, list[Any]]
+    imports: list[str] = dataclasses.field(default_factory=list)
+    source: Path | None = None  # the sweep file
+    # imports: modules imported before the runs, in this process and in every worker, so
+    # kinds they register (diagrams.registry) exist there; found on sys.path and in folder
 
     def runs(self) -> list[dict[str, Any]]:
-        """Every run: its id, axis values, seed and the scenario overrides (nested YAML data)."""
+        """Every run: its id, axis values, seed and the scenario overrides (nested YAML data).
+
+        The id is ``axis=value;...;seed=N;<hash>``, the hash of the fully resolved
+        scenario (every field and the map's contents).
+        """
+        _import_modules(self)
         names = list(self.axes)
         out = []
         for values in itertools.product(*(self.axes[n] for n in names)):
+            point = dict(zip(names, values))
+            overrides = _deep_merge(self.overrides, _nested(point))
             for seed in self.seeds:
-                point = dict(zip(names, values))
-                overrides = _deep_merge(self.overrides, _nested(point))
-                run_id = ";".join([*(f"{n}={v}" for n, v in point.items()), f"seed={seed}"])
+                digest = scenario_hash(self.base, overrides, seed)
+                run_id = ";".join([*(f"{n}={v}" for n, v in point.items()), f"seed={seed}",
+                                   digest[:12]])
                 out.append({"run_id": run_id, "axes": point, "seed": seed,
-                            "base": str(self.base), "overrides": overrides})
+                            "base": str(self.base), "overrides": overrides,
+                            "imports": list(self.imports), "path": str(self.folder)})
         return out
+
+    @property
+    def folder(self) -> Path:
+        """The sweep file's folder (``imports`` are found there too)."""
+        return self.source.parent if self.source is not None else self.base.parent
+
+    def identity(self) -> dict[str, str]:
+        """Hashes of what makes this sweep: a resume must match every one."""
+        base_scenario = scenario_hash(self.base, {}, None)
+        return {"base_scenario": base_scenario,
+                "overrides": _digest(self.overrides),
+                "axes": _digest(self.axes),
+                "seeds": _digest(self.seeds),
+                "imports": _digest(self.imports),
+                "code_version": code_version()}
+
+    def describe(self) -> dict[str, Any]:
+        """The sweep's parts in plain data (beside the hashes, so a mismatch can be shown)."""
+        return {"base": str(self.base), "overrides": self.overrides, "axes": self.axes,
+                "seeds": self.seeds, "imports": self.imports}
+
+
+def _digest(data: Any) -> str:
+    return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def scenario_hash(base: Path, overrides: dict[str, Any], seed: int | None) -> str:
+    """SHA-256 of a fully resolved scenario: every field after overrides, and the map's contents."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    scenario, folder = load_scenario(base, yaml.safe_dump(overrides) if overrides else "", seed,
+                                     overrides_source="sweep overrides and axes")
+    spec = resolve_map(scenario.map, folder)
+    text = yaml_dump_typed(scenario) + json.dumps(to_dict(spec), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+_CODE_VERSION: str | None = None
+
+
+def code_version() -> str:
+    """A hash of the source of planning/, systems/ and diagrams/ and the Drake version."""
+    global _CODE_VERSION
+    if _CODE_VERSION is None:
+        from importlib.metadata import version
+
+        h = hashlib.sha256(f"drake {version('drake')}".encode())
+        for folder in ("planning", "systems", "diagrams"):
+            for path in sorted((ROOT / folder).glob("*.py")):
+                h.update(path.name.encode())
+                h.update(path.read_bytes())
+        _CODE_VERSION = h.hexdigest()
+    return _CODE_VERSION
 
 
 def _nested(point: dict[str, Any]) -> dict[str, Any]:
@@ -89,6 +180,26 @@ def _deep_merge(a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def _same_value_key(value: Any) -> str:
+    """Values that give the same scenario compare equal (1 and 1.0 do)."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return repr(float(value))
+    return json.dumps(value, sort_keys=True)
+
+
+def _import_modules(sweep: "Sweep | dict") -> None:
+    """Import the sweep's ``imports`` (modules that register kinds), from its folder too."""
+    imports = sweep.imports if isinstance(sweep, Sweep) else sweep.get("imports", [])
+    folder = str(sweep.folder if isinstance(sweep, Sweep) else sweep["path"])
+    if imports and folder not in sys.path:
+        sys.path.insert(0, folder)
+    for name in imports:
+        try:
+            importlib.import_module(name)
+        except ImportError as e:
+            raise SweepError(f"imports: cannot import {name!r} ({e})") from None
+
+
 def load_sweep(path: str | Path) -> Sweep:
     """Read and validate a sweep file; every combination is checked against the scenario schema.
 
@@ -103,9 +214,10 @@ def load_sweep(path: str | Path) -> Sweep:
             from None
     if not isinstance(data, dict):
         raise SweepError(f"sweep file {path}: expected a mapping with base, seeds, axes")
-    unknown = sorted(set(data) - {"base", "seeds", "overrides", "axes"})
+    known = ("base", "seeds", "overrides", "axes", "imports")
+    unknown = sorted(set(data) - set(known))
     if unknown:
-        raise SweepError(f"{unknown[0]}: unknown sweep key (known: base, seeds, overrides, axes)")
+        raise SweepError(f"{unknown[0]}: unknown sweep key (known: {', '.join(known)})")
     if not isinstance(data.get("base"), str):
         raise SweepError("base: expected the path of a scenario file")
     base = (path.parent / data["base"]).resolve()
@@ -113,12 +225,19 @@ def load_sweep(path: str | Path) -> Sweep:
         raise SweepError(f"base: scenario file not found: {base}")
     seeds = data.get("seeds", 1)
     if isinstance(seeds, bool) or not (isinstance(seeds, int) or (
-            isinstance(seeds, list) and all(isinstance(s, int) and s >= 0 for s in seeds))):
-        raise SweepError(f"seeds: expected a count or a list of seeds >= 0, got {seeds!r}")
+            isinstance(seeds, list) and seeds and all(
+                isinstance(s, int) and not isinstance(s, bool) for s in seeds))):
+        raise SweepError(f"seeds: expected a count or a non-empty list of seeds, got {seeds!r}")
     if isinstance(seeds, int):
         if seeds < 1:
             raise SweepError(f"seeds: must be >= 1, got {seeds}")
         seeds = list(range(seeds))
+    bad = [s for s in seeds if not 0 <= s < 2**32]
+    if bad:
+        raise SweepError(f"seeds: every seed must be in [0, 2^32), got {bad[0]}")
+    repeated = sorted({s for s in seeds if seeds.count(s) > 1})
+    if repeated:
+        raise SweepError(f"seeds: {repeated[0]} is listed more than once (each seed runs once)")
     overrides = data.get("overrides") or {}
     if not isinstance(overrides, dict):
         raise SweepError(f"overrides: expected a mapping, got {overrides!r}")
@@ -128,7 +247,17 @@ def load_sweep(path: str | Path) -> Sweep:
     for name, values in axes.items():
         if not isinstance(values, list) or not values:
             raise SweepError(f"axes.{name}: expected a non-empty list of values")
-    sweep = Sweep(base=base, seeds=seeds, overrides=overrides, axes=axes)
+        keys = [_same_value_key(v) for v in values]
+        for k, key in enumerate(keys):
+            if key in keys[:k]:
+                raise SweepError(f"axes.{name}: the value {values[k]!r} is listed more than "
+                                 "once (each value runs once)")
+    imports = data.get("imports") or []
+    if not isinstance(imports, list) or not all(isinstance(m, str) for m in imports):
+        raise SweepError(f"imports: expected a list of module names, got {imports!r}")
+    sweep = Sweep(base=base, seeds=seeds, overrides=overrides, axes=axes, imports=imports,
+                  source=path)
+    _import_modules(sweep)
     for values in itertools.product(*axes.values()):
         point = dict(zip(axes, values))
         try:
@@ -139,23 +268,96 @@ def load_sweep(path: str | Path) -> Sweep:
     return sweep
 
 
-def run_one(run: dict[str, Any]) -> dict[str, Any]:
+# Workers ---------------------------------------------------------------------------------
+
+_MARKER: Path | None = None  # this worker's "running" marker (local pools only)
+
+
+def _worker_exit(signum, frame) -> None:
+    """SIGTERM (from the pool or the parent): not this run's fault, so drop the marker."""
+    if _MARKER is not None:
+        try:
+            _MARKER.unlink()
+        except OSError:
+            pass
+    os._exit(128 + signum)
+
+
+def _init_worker(parent_pid: int) -> None:
+    """A local worker: ignore Ctrl-C (the parent stops us), and die with the parent."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _worker_exit)
+    if sys.platform.startswith("linux"):
+        try:  # PR_SET_PDEATHSIG = 1: SIGTERM when the parent dies
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before we got here
+        os._exit(1)
+
+    def watch() -> None:  # elsewhere, and as a second line: poll the parent
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent_pid:
+                os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+def run_one(run: dict[str, Any], marker_dir: str | None = None) -> dict[str, Any]:
     """Run one sweep point (in a worker): build the diagram here, simulate, return a record."""
+    global _MARKER
     from diagrams.simulation import run as simulate
 
     t0 = time.perf_counter()
     record = {"run_id": run["run_id"], "axes": run["axes"], "seed": run["seed"]}
+    if marker_dir is not None:
+        _MARKER = Path(marker_dir) / f"{os.getpid()}.run"
+        _MARKER.write_text(run["run_id"], encoding="utf-8")
     try:
+        _import_modules(run)
         base = Path(run["base"])
-        scenario, folder = load_scenario(base, yaml.safe_dump(run["overrides"]), run["seed"])
+        scenario, folder = load_scenario(base, yaml.safe_dump(run["overrides"]), run["seed"],
+                                         overrides_source="sweep overrides and axes")
         scenario.name = scenario.name or base.stem
         summary = simulate(scenario=scenario, base_dir=folder).summary
         record.update(ok=True, summary=summary)
     except ValueError as e:  # a run that cannot be planned or built is a finding, not a crash
         record.update(ok=False, error=" ".join(str(e).split()))
+    finally:
+        if _MARKER is not None:
+            _MARKER.unlink(missing_ok=True)
+            _MARKER = None
     record["run_wall_time_s"] = time.perf_counter() - t0
     record["worker_pid"] = os.getpid()
     return record
+
+
+def local_executor(workers: int) -> concurrent.futures.ProcessPoolExecutor:
+    """A process pool using the spawn start method, with workers that die with this process."""
+    return concurrent.futures.ProcessPoolExecutor(
+        max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+        initializer=_init_worker, initargs=(os.getpid(),))
+
+
+def _stop(executor: concurrent.futures.Executor) -> None:
+    """Cancel pending work and stop a pool's workers now (running runs are abandoned)."""
+    processes = list((getattr(executor, "_processes", None) or {}).values())
+    if isinstance(executor, concurrent.futures.ProcessPoolExecutor):
+        executor.shutdown(wait=False, cancel_futures=True)
+    else:  # e.g. Dask's executor: wait=False cancels its futures
+        executor.shutdown(wait=False)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    deadline = time.monotonic() + 1.0
+    for process in processes:
+        process.join(max(0.0, deadline - time.monotonic()))
+        if process.is_alive():
+            process.kill()
+
+
+# Records ---------------------------------------------------------------------------------
 
 
 def read_records(path: Path) -> list[dict[str, Any]]:
@@ -181,123 +383,249 @@ def _drop_torn_tail(log: Path) -> None:
             f.truncate(data.rfind(b"\n") + 1)
 
 
-def local_executor(workers: int) -> concurrent.futures.Executor:
-    """A process pool using the spawn start method."""
-    return concurrent.futures.ProcessPoolExecutor(
-        max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+def _check_identity(out: Path, sweep: Sweep, identity: dict[str, str]) -> dict[str, Any]:
+    """The recorded sweep.json of ``out``; SweepError naming every part that differs."""
+    path = out / "sweep.json"
+    if not path.exists():
+        raise SweepError(f"--resume: {out} has runs.jsonl but no sweep.json, so it cannot be "
+                         "checked to be the same sweep; choose another --out")
+    try:
+        recorded = json.loads(path.read_text(encoding="utf-8"))
+        old = recorded["identity"]
+    except (json.JSONDecodeError, KeyError, TypeError):
+        raise SweepError(f"--resume: {path} is damaged; choose another --out") from None
+    differ = [part for part in IDENTITY_PARTS if old.get(part) != identity[part]]
+    if differ:
+        now, before = sweep.describe(), recorded.get("sweep", {})
+        details = []
+        for part in differ:
+            if part in now and part in before:
+                details.append(f"{part}: {json.dumps(before[part])} there, "
+                               f"{json.dumps(now[part])} here")
+            else:
+                details.append(f"{part} differs")
+        raise SweepError(f"--resume: {out} holds a different sweep ({'; '.join(details)}); "
+                         "choose another --out")
+    return recorded
 
 
-class ProgressBar:
-    """A one-line text progress bar on a stream (stderr by default).
+@dataclasses.dataclass
+class SweepResult:
+    """The records of a sweep (earlier invocations included) and its timing."""
 
-    On a terminal it redraws in place; elsewhere (logs, CI) it writes a line at
-    each tenth of the work.
-    """
-
-    def __init__(self, total: int, stream=None, width: int = 30):
-        self.total, self.done, self.width = total, 0, width
-        self.stream = stream or sys.stderr
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.start = time.perf_counter()
-        self._last_tenth = -1
-        self._draw()
-
-    def update(self, n: int = 1) -> None:
-        self.done += n
-        self._draw()
-
-    def close(self) -> None:
-        if self.tty:
-            self.stream.write("\n")
-            self.stream.flush()
-
-    def _draw(self) -> None:
-        filled = int(self.width * self.done / self.total) if self.total else self.width
-        elapsed = time.perf_counter() - self.start
-        text = (f"[{'#' * filled}{'.' * (self.width - filled)}] "
-                f"{self.done}/{self.total} runs, {elapsed:.1f} s")
-        if self.tty:
-            self.stream.write("\r" + text)
-        else:
-            tenth = int(10 * self.done / self.total) if self.total else 10
-            if tenth == self._last_tenth:
-                return
-            self._last_tenth = tenth
-            self.stream.write(text + "\n")
-        self.stream.flush()
+    records: list[dict[str, Any]]
+    wall_time_s: float  # over every invocation, resumes included
+    invocation_wall_time_s: float  # this invocation
+    new_runs: int  # runs finished in this invocation
+    retried_runs: int  # runs redone after their worker died
 
 
-def run_sweep(sweep: Sweep, out: Path, executor: concurrent.futures.Executor,
-              resume: bool = False, progress: bool = True) -> list[dict[str, Any]]:
+def run_sweep(sweep: Sweep, out: Path,
+              executor: concurrent.futures.Executor | Callable[[], concurrent.futures.Executor],
+              resume: bool = False, progress: bool = True, local: bool | None = None
+              ) -> SweepResult:
     """Run every sweep point not yet in ``out/runs.jsonl``; append each as it finishes.
 
-    Returns:
-        All records (earlier ones included).
+    Args:
+        sweep: the sweep.
+        out: its output folder.
+        executor: an executor, or a function making one (needed to rebuild a local
+            pool after a worker died). It is shut down here.
+        resume: continue an existing ``runs.jsonl`` of the same sweep.
+        progress: show a tqdm progress bar on stderr.
+        local: whether the executor's workers share this machine (so marker files
+            tell which run killed a worker); default: it is a ProcessPoolExecutor.
+
+    Raises:
+        SweepError: an existing log without ``resume``, or a log of another sweep.
+        KeyboardInterrupt: on Ctrl-C or SIGTERM, after stopping the workers; every
+            finished run is in runs.jsonl and the wall time so far is recorded.
     """
+    t0 = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
-    log = out / "runs.jsonl"
+    log, meta = out / "runs.jsonl", out / "sweep.json"
+    identity = sweep.identity()
+    previous_wall = 0.0
     if log.exists() and not resume:
         raise SweepError(f"{log} exists: pass --resume to continue it, or choose another --out")
+    if log.exists():
+        previous_wall = float(_check_identity(out, sweep, identity).get("wall_time_s", 0.0))
+    runs = sweep.runs()
+    planned = {r["run_id"] for r in runs}
+
+    def record_meta(finished: bool) -> tuple[float, float]:
+        elapsed = time.perf_counter() - t0
+        atomic_write_json(meta, {"identity": identity, "sweep": sweep.describe(),
+                                 "runs": len(runs), "finished": finished,
+                                 "wall_time_s": previous_wall + elapsed})
+        return previous_wall + elapsed, elapsed
+
+    record_meta(False)
     _drop_torn_tail(log)
     done = {r["run_id"] for r in read_records(log)}
-    todo = [r for r in sweep.runs() if r["run_id"] not in done]
-    bar = ProgressBar(len(todo)) if progress else None
-    with open(log, "a", encoding="utf-8") as f:
-        futures = [executor.submit(run_one, r) for r in todo]
-        for future in concurrent.futures.as_completed(futures):
-            f.write(json.dumps(future.result()) + "\n")
-            f.flush()
-            os.fsync(f.fileno())
-            if bar:
-                bar.update()
-    if bar:
+    todo = [r for r in runs if r["run_id"] not in done]
+    factory = executor if callable(executor) and not isinstance(
+        executor, concurrent.futures.Executor) else None
+    current = factory() if factory else executor
+    if local is None:
+        local = isinstance(current, concurrent.futures.ProcessPoolExecutor)
+    markers = out / ".workers"
+    if local:
+        markers.mkdir(exist_ok=True)
+        for stale in markers.glob("*.run"):
+            stale.unlink()
+    kills: dict[str, int] = {}
+    new_runs = retried = 0
+    bar = _progress_bar(len(runs), len(runs) - len(todo), progress)
+    try:
+        with open(log, "a", encoding="utf-8") as f:
+            def write(record: dict[str, Any]) -> None:
+                f.write(json.dumps(record) + "\n")
+                f.flush()
+                os.fsync(f.fileno())
+                bar.update(1)
+
+            while todo:
+                futures = _submit(current, todo, str(markers) if local else None)
+                lost = []
+                for future in concurrent.futures.as_completed(futures):
+                    run = futures[future]
+                    try:
+                        record = future.result()
+                    except BrokenProcessPool:
+                        lost.append(run)
+                        continue
+                    except Exception as e:  # a crash inside a run (or a Dask KilledWorker)
+                        record = {"run_id": run["run_id"], "axes": run["axes"],
+                                  "seed": run["seed"], "ok": False,
+                                  "error": f"{type(e).__name__}: {' '.join(str(e).split())}"}
+                    write(record)
+                    new_runs += 1
+                todo = []
+                if not lost:
+                    break
+                # A worker died: find the run it was running, rebuild the pool, retry.
+                current.shutdown(wait=True)
+                culprits = set()
+                for marker in markers.glob("*.run"):
+                    culprits.add(marker.read_text(encoding="utf-8"))
+                    marker.unlink()
+                for run in lost:
+                    # Without a marker (a worker died between runs) every lost run is charged.
+                    charged = run["run_id"] in culprits or not culprits
+                    if charged:
+                        kills[run["run_id"]] = kills.get(run["run_id"], 0) + 1
+                    if kills.get(run["run_id"], 0) >= 2:
+                        write({"run_id": run["run_id"], "axes": run["axes"],
+                               "seed": run["seed"], "ok": False, "error": KILLED_TWICE})
+                        new_runs += 1
+                    else:
+                        todo.append(run)
+                        retried += int(charged)
+                if todo:
+                    if factory is None:
+                        raise RuntimeError("the executor broke and cannot be rebuilt")
+                    current = factory()
+    except KeyboardInterrupt:
+        _stop(current)
         bar.close()
-    return read_records(log)
+        record_meta(False)
+        raise
+    bar.close()
+    current.shutdown(wait=True)
+    total, elapsed = record_meta(True)
+    records = [r for r in read_records(log) if r["run_id"] in planned]
+    return SweepResult(records, total, elapsed, new_runs, retried)
+
+
+def _submit(executor, runs, marker_dir):
+    """Submit every run (local workers are started with Ctrl-C ignored, as they would be)."""
+    previous = signal.getsignal(signal.SIGINT)
+    ignore = threading.current_thread() is threading.main_thread()
+    if ignore:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # spawned children inherit SIG_IGN
+    try:
+        return {executor.submit(run_one, r, marker_dir): r for r in runs}
+    finally:
+        if ignore:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _progress_bar(total: int, initial: int, enabled: bool):
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=initial, unit="run", desc="sweep", file=sys.stderr,
+                disable=not enabled, mininterval=0.5, dynamic_ncols=True)
+
+
+# Summaries -------------------------------------------------------------------------------
+
+
+def _row(group: list[dict[str, Any]]) -> dict[str, Any]:
+    ok = [r for r in group if r.get("ok")]
+    success = [r for r in ok if r["summary"]["reached_goal"] and not r["summary"]["collided"]]
+    row: dict[str, Any] = {"runs": len(group), "failed": len(group) - len(ok),
+                           "success_rate": len(success) / len(group) if group else math.nan}
+    for key, _, _ in METRICS:
+        data = [r["summary"][key] for r in ok if r["summary"].get(key) is not None]
+        if data:
+            q1, med, q3 = np.percentile(data, [25, 50, 75])
+            row[key] = {"median": float(med), "iqr": float(q3 - q1),
+                        "min": float(np.min(data)), "max": float(np.max(data))}
+        else:
+            row[key] = None
+    return row
+
+
+ALL_RUNS = "all runs"
 
 
 def summarise(records: Iterable[dict[str, Any]], axes: dict[str, list[Any]]) -> dict[str, Any]:
     """For each value of each axis: runs, success rate and the metrics' median and spread.
 
     Success is reaching the goal without collision; a run that failed to build
-    counts as a failure. Spread is the interquartile range.
+    counts as a failure. Spread is the interquartile range. A sweep without axes
+    (seeds only) is summarised over all its runs, as the axis ``"all runs"``.
     """
     records = list(records)
     table: dict[str, Any] = {}
     for axis, values in axes.items():
-        rows = {}
-        for value in values:
-            group = [r for r in records if r["axes"].get(axis) == value]
-            ok = [r for r in group if r.get("ok")]
-            success = [r for r in ok if r["summary"]["reached_goal"]
-                       and not r["summary"]["collided"]]
-            row = {"runs": len(group),
-                   "success_rate": len(success) / len(group) if group else math.nan}
-            for key, _ in METRICS:
-                data = [r["summary"][key] for r in ok if r["summary"].get(key) is not None]
-                if data:
-                    q1, med, q3 = np.percentile(data, [25, 50, 75])
-                    row[key] = {"median": float(med), "iqr": float(q3 - q1),
-                                "min": float(np.min(data)), "max": float(np.max(data))}
-                else:
-                    row[key] = None
-            rows[str(value)] = row
-        table[axis] = rows
+        table[axis] = {str(value): _row([r for r in records if r["axes"].get(axis) == value])
+                       for value in values}
+    if not axes:
+        seeds = sorted({r["seed"] for r in records})
+        table[ALL_RUNS] = {f"{len(seeds)} seeds": _row(records)}
     return table
 
 
 def markdown(table: dict[str, Any]) -> str:
-    """The summary as Markdown tables, one per axis."""
+    """The summary as Markdown tables, one per axis (lengths in m, distances in mm)."""
     lines = []
     for axis, rows in table.items():
         lines += [f"### {axis}", "",
-                  "| value | runs | success | time to goal [s] | max cross-track [mm] | "
-                  "hull clearance [mm] |", "|---|---:|---:|---:|---:|---:|"]
+                  "| value | runs | success | " + " | ".join(label for _, label, _ in METRICS)
+                  + " |", "|---|---:|---:|" + "---:|" * len(METRICS)]
         for value, row in rows.items():
-            def cell(key, scale):
+            def cell(key, scale, digits):
                 m = row[key]
-                return "-" if m is None else f"{scale * m['median']:.1f} (IQR {scale * m['iqr']:.1f})"
+                return "-" if m is None else (f"{scale * m['median']:.{digits}f} "
+                                              f"(IQR {scale * m['iqr']:.{digits}f})")
+            cells = [cell(key, scale, 3 if scale == 1.0 and key.endswith("_m") else 1)
+                     for key, _, scale in METRICS]
             lines.append(f"| {value} | {row['runs']} | {row['success_rate']:.2f} | "
-                         f"{cell('time_to_goal_s', 1)} | {cell('max_cross_track_error_m', 1000)} | "
-                         f"{cell('hull_clearance_m', 1000)} |")
+                         + " | ".join(cells) + " |")
         lines.append("")
-    return "\n".join(lines)
+    lines.append("Medians with the interquartile range; success: goal reached without "
+                 "collision (a run that failed to build counts as a failure).")
+    return "\n".join(lines) + "\n"
+
+
+def axis_title(axis: str) -> str:
+    """A readable name of a dotted scenario field: 'sensor.ndi.dropout_probability' ->
+    'sensor: NDI dropout probability'."""
+    if axis == ALL_RUNS:
+        return "all runs"
+    parts = axis.split(".")
+    words = [{"ndi": "NDI", "aco": "ACO", "los": "LOS"}.get(p, p.replace("_", " "))
+             for p in parts[1:]]
+    return f"{parts[0]}: {' '.join(words)}" if words else parts[0]

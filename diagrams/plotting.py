@@ -291,20 +291,36 @@ def scaling_figure(scale: dict):
     return fig
 
 
-def ablation_figure(records: list, axis: str, values: Sequence):
-    """Box plots of time to goal, cross-track error and clearance for each value of one axis."""
-    from diagrams.ablation import METRICS
+def ablation_figure(records: list, axis: str, values: Sequence, seeds: int | None = None):
+    """Box plots of the sweep metrics for each value of one axis (or over all runs).
 
-    fig, axes = plt.subplots(1, len(METRICS), figsize=(3.2 * len(METRICS), 3.0))
-    labels = [str(v) for v in values]
-    for ax, (key, label) in zip(axes, METRICS):
-        data = [[r["summary"][key] for r in records
-                 if r.get("ok") and r["axes"].get(axis) == v and r["summary"].get(key) is not None]
-                for v in values]
+    Units follow ``summary.md``: time [s], lengths [m], cross-track error and
+    clearance [mm]. ``axis`` ``"all runs"`` (a seeds-only sweep) draws one box.
+    """
+    from diagrams.ablation import ALL_RUNS, METRICS, axis_title
+
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(2.5 * len(METRICS), 3.2))
+    if axis == ALL_RUNS:
+        groups, labels = [records], ["all runs"]
+    else:
+        groups = [[r for r in records if r["axes"].get(axis) == v] for v in values]
+        labels = [str(v) for v in values]
+    for ax, (key, label, scale) in zip(axes, METRICS):
+        data = [[scale * r["summary"][key] for r in group
+                 if r.get("ok") and r["summary"].get(key) is not None] for group in groups]
         ax.boxplot([d if d else [np.nan] for d in data])
+        if not any(data):
+            ax.text(0.5, 0.5, "no run reached the goal" if key == "time_to_goal_s" else
+                    "no data", transform=ax.transAxes, ha="center", va="center", fontsize=8,
+                    color="0.4")
         ax.set_xticks(range(1, len(labels) + 1), labels, rotation=20)
         ax.set_title(label)
+        if axis != ALL_RUNS:
+            ax.set_xlabel(axis, fontsize=7)
         ax.grid(True, axis="y", alpha=0.3)
-    fig.suptitle(axis)
+    runs = sum(len(g) for g in groups)
+    detail = f"{runs} runs" + (f", {seeds} seeds per value" if seeds and axis != ALL_RUNS
+                               else f", {seeds} seeds" if seeds else "")
+    fig.suptitle(f"Closed-loop metrics by {axis_title(axis)} ({detail})")
     fig.tight_layout()
     return fig

@@ -5,32 +5,57 @@
 
 Local processes (spawn) by default; ``--scheduler tcp://HOST:PORT`` sends the runs
 to a Dask distributed cluster instead (needs the ``dask`` extra). Each finished
-run is appended to DIR/runs.jsonl at once; ``--resume`` skips finished runs.
-Writes DIR/summary.json, DIR/summary.md and DIR/box_<axis>.png. Bad input exits 2.
+run is appended to DIR/runs.jsonl at once; ``--resume`` continues the same sweep
+(a different one exits 2 and names what differs). Ctrl-C or SIGTERM stops within
+a few seconds, keeps every finished run and exits 130 with the resume command.
 """
 
-import time
+import shlex
+import sys
 from pathlib import Path
 
-from planning.cli import ArgumentParser, positive_int, run_main
+from planning.cli import ArgumentParser, output_folder, positive_int, run_main
+
+FILES = """files written to DIR (each atomically, except the appended log):
+  runs.jsonl       one JSON line per finished run: run_id, axes, seed, ok, summary or error
+  sweep.json       the sweep's identity (hashes checked by --resume) and total wall time
+  summary.json     per axis value: runs, success rate, medians and IQRs (SI units)
+  summary.md       the same as Markdown tables (lengths in m, distances in mm)
+  box_<axis>.png   box plots of the metrics per value of each axis (box_all_runs.png
+                   for a seeds-only sweep)
+
+exit status: 0 done, 1 every run failed, 2 bad input (one line on stderr),
+130 interrupted (finished runs kept; the line says how to resume)"""
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="ablate.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="ablate.py", description=__doc__.splitlines()[0],
+                            epilog=FILES)
     parser.add_argument("sweep", help="sweep file (YAML)")
-    parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--workers", type=positive_int, default=2, help="local worker processes (>= 1)")
-    parser.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://host:8786")
-    parser.add_argument("--resume", action="store_true", help="continue DIR/runs.jsonl")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    parser.add_argument("--workers", type=positive_int, default=2,
+                        help="local worker processes (>= 1)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="address of a Dask scheduler, e.g. tcp://host:8786 "
+                             "(default: local processes)")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue DIR/runs.jsonl of the same sweep")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
 
-    from diagrams.ablation import load_sweep, local_executor, markdown, run_sweep, summarise
+    from diagrams.ablation import (
+        ALL_RUNS,
+        load_sweep,
+        local_executor,
+        markdown,
+        run_sweep,
+        summarise,
+    )
     from diagrams.plotting import ablation_figure, save_figure
     from planning.io import atomic_write_json, atomic_write_text
 
     sweep = load_sweep(args.sweep)
-    out = Path(args.out)
+    out = output_folder(args.out)
     client = None
     if args.scheduler:
         try:
@@ -41,29 +66,47 @@ def main(argv=None) -> int:
             client = Client(args.scheduler, timeout=10)
         except (OSError, TimeoutError) as e:
             raise ValueError(f"--scheduler: cannot reach {args.scheduler} ({e})") from None
-        executor = client.get_executor()
+        executor = client.get_executor
     else:
-        executor = local_executor(args.workers)
-    t0 = time.perf_counter()
+        def executor():
+            return local_executor(args.workers)
     try:
-        records = run_sweep(sweep, out, executor, resume=args.resume,
-                            progress=not args.no_progress)
+        result = run_sweep(sweep, out, executor, resume=args.resume,
+                           progress=not args.no_progress)
+    except KeyboardInterrupt:
+        from diagrams.ablation import read_records
+
+        kept = len(read_records(out / "runs.jsonl"))
+        command = [Path(sys.executable).name, "scripts/ablate.py", args.sweep, "--out",
+                   args.out, "--resume"] + (["--scheduler", args.scheduler]
+                                            if args.scheduler else [])
+        raise KeyboardInterrupt(f"interrupted: {kept} finished runs kept in "
+                                f"{out / 'runs.jsonl'}; resume with: {shlex.join(command)}") \
+            from None
     finally:
-        executor.shutdown(wait=True)
         if client is not None:
             client.close()
-    wall = time.perf_counter() - t0
+    records = result.records
     table = summarise(records, sweep.axes)
-    atomic_write_json(out / "summary.json", {"axes": table, "runs": len(records),
-                                             "wall_time_s": wall})
+    failed = [r for r in records if not r.get("ok")]
+    atomic_write_json(out / "summary.json", {
+        "axes": table, "runs": len(records), "failed": len(failed),
+        "wall_time_s": result.wall_time_s,
+        "invocation_wall_time_s": result.invocation_wall_time_s,
+        "retried_runs": result.retried_runs})
     text = markdown(table)
     atomic_write_text(out / "summary.md", text)
-    for axis, values in sweep.axes.items():
-        save_figure(ablation_figure(records, axis, values),
-                    out / f"box_{axis.replace('.', '_')}.png")
-    failed = sum(not r.get("ok") for r in records)
+    for axis, values in (sweep.axes or {ALL_RUNS: [None]}).items():
+        save_figure(ablation_figure(records, axis, values, len(sweep.seeds)),
+                    out / f"box_{axis.replace('.', '_').replace(' ', '_')}.png")
     print(text)
-    print(f"{len(records)} runs ({failed} failed to build) in {wall:.1f} s; wrote {out}/")
+    print(f"{len(records)} runs ({result.new_runs} in this invocation, {len(failed)} failed to "
+          f"build or crashed, {result.retried_runs} retried after their worker died); "
+          f"wall time {result.wall_time_s:.1f} s in total; wrote {out}/")
+    if records and len(failed) == len(records):
+        print(f"error: all {len(records)} runs failed; the first: {failed[0]['run_id']}: "
+              f"{failed[0].get('error')}", file=sys.stderr)
+        return 1
     return 0
 
 

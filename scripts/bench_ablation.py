@@ -1,9 +1,10 @@
 """Benchmark of the parallel sweep: 100 closed-loop paper runs with 1 and with 2 workers.
 
-    python scripts/bench_ablation.py --out DIR [--runs 100]
+    python scripts/bench_ablation.py --out DIR [--runs 100] [--quick]
 
 Targets: 100 runs in at most 2 minutes with 2 workers, and a speed-up from 1 to
-2 workers of at least 1.7x. Writes DIR/bench_ablation.json and prints a table.
+2 workers of at least 1.7x. ``--quick`` runs 10 instead. Writes
+DIR/bench_ablation.json and prints a table.
 """
 
 import json
@@ -21,7 +22,10 @@ def main(argv=None) -> int:
     parser = ArgumentParser(prog="bench_ablation.py", description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--runs", type=positive_int, default=100, help="closed-loop runs (>= 1)")
+    parser.add_argument("--quick", action="store_true", help="10 runs (a smoke test)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.runs = 10
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     sweep_file = out / "bench-sweep.yaml"
@@ -35,12 +39,10 @@ def main(argv=None) -> int:
         log = folder / "runs.jsonl"
         if log.exists():
             log.unlink()
-        executor = local_executor(workers)
         t0 = time.perf_counter()
-        records = run_sweep(sweep, folder, executor, progress=False)
-        executor.shutdown(wait=True)
+        result = run_sweep(sweep, folder, lambda: local_executor(workers), progress=False)
         times[workers] = time.perf_counter() - t0
-        assert len(records) == args.runs
+        assert len(result.records) == args.runs
     result = {"runs": args.runs, "wall_time_s": {str(k): v for k, v in times.items()},
               "speedup_1_to_2": times[1] / times[2], "target_wall_time_2_workers_s": 120.0,
               "target_speedup": 1.7}

@@ -75,7 +75,7 @@ def test_parallel_sweep_resume(tmp_path):
     sweep, out = write_sweep(tmp_path), tmp_path / "out"
     result = ablate(sweep, "--out", out, "--workers", "2")
     assert result.returncode == 0, result.stderr
-    assert "runs" in result.stderr  # the progress bar
+    assert "4/4" in result.stderr and "run" in result.stderr  # the tqdm progress bar
     lines = (out / "runs.jsonl").read_text().splitlines()
     records = [json.loads(line) for line in lines]
     assert len(records) == 4 and all(r["ok"] for r in records)
