@@ -23,7 +23,7 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
     def _get_help_string(self, action):
         text = action.help or ""
         default = action.default
-        if ("%(default)" not in text and action.option_strings and default not in
+        if ("default" not in text and action.option_strings and default not in
                 (None, False, "", argparse.SUPPRESS)):
             text += " (default: %(default)s)"
         return text
@@ -32,12 +32,20 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
 class ArgumentParser(argparse.ArgumentParser):
     """An ``argparse.ArgumentParser`` whose errors are one line on stderr, exit code 2.
 
-    ``--help`` shows each option's default and keeps the description (and the
-    ``epilog``, where the scripts list the files they write) as written.
+    ``--help`` shows each option's default and keeps the description and the
+    ``epilog`` as written. A script passes its whole docstring as ``description``:
+    the first line describes it, the rest (usage, what it writes) follows the
+    options, before any ``epilog``.
     """
 
     def __init__(self, *args, **kwargs):
         kwargs.setdefault("formatter_class", HelpFormatter)
+        description = kwargs.get("description") or ""
+        first, _, rest = description.strip().partition("\n")
+        if rest.strip():
+            kwargs["description"] = first
+            epilog = kwargs.get("epilog")
+            kwargs["epilog"] = rest.strip("\n") + (f"\n\n{epilog}" if epilog else "")
         super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> NoReturn:

@@ -29,7 +29,7 @@ exit status: 0 done, 1 every run failed, 2 bad input (one line on stderr),
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="ablate.py", description=__doc__.splitlines()[0],
+    parser = ArgumentParser(prog="ablate.py", description=__doc__,
                             epilog=FILES)
     parser.add_argument("sweep", help="sweep file (YAML)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")

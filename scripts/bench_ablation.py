@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="bench_ablation.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="bench_ablation.py", description=__doc__)
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--runs", type=positive_int, default=100, help="closed-loop runs (>= 1)")
     parser.add_argument("--quick", action="store_true", help="10 runs (a smoke test)")

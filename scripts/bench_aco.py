@@ -1,6 +1,6 @@
 """Benchmark of the ant colony targets on the textbook map (issue: ant colony optimisers).
 
-    python scripts/bench_aco.py --out DIR [--seeds 30]
+    python scripts/bench_aco.py --out DIR [--seeds 30] [--quick]
 
 Targets: the improved ACO's median final length over the seeds within 0.5 % of
 the exact optimum, and a median planning time (map -> MAKLINK -> Dijkstra ->
@@ -33,10 +33,13 @@ TEXTBOOK = ROOT / "data" / "maps" / "textbook-map.yaml"
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="bench_aco.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="bench_aco.py", description=__doc__)
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--seeds", type=positive_int, default=30, help="number of seeds")
+    parser.add_argument("--quick", action="store_true", help="5 seeds (a smoke test)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.seeds = 5
     spec = load_map(TEXTBOOK)
     exact = plan(spec, "visibility").length
     lengths = [plan(spec, "improved-aco", seed=s).length for s in range(args.seeds)]

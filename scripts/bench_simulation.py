@@ -1,7 +1,7 @@
 """Benchmark of the closed-loop simulation speed (real-time factor) against Drake's C++ floor.
 
     python scripts/bench_simulation.py --out DIR [--repeats 7] [--baseline REV]
-        [--scenario NAME ...] [--scenario_text YAML]
+        [--scenario NAME ...] [--scenario_text YAML] [--quick]
 
 The real-time factor (RTF) is simulated seconds per wall-clock second of
 ``Simulator.AdvanceTo``; planning (the initialisation event) is excluded. It
@@ -22,6 +22,7 @@ Writes DIR/bench_simulation.json (``scenarios.<name>.rtf_median``,
 ``floor.rtf_median``, each scenario's ``ratio_to_floor``, and with a baseline
 ``baseline.<name>.rtf_median`` and ``speedup.<name>``) and prints a table.
 Medians are reported: the machine is shared, single runs vary by 2x.
+``--quick``: 2 repeats of the paper water scenario and the floor only.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ FLOOR_SCENARIO = "paper-textbook-water"
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="bench_simulation.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="bench_simulation.py", description=__doc__)
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--repeats", type=positive_int, default=7,
                         help="runs of each scenario and of the floor probe (>= 1; default 7)")
@@ -50,7 +51,12 @@ def main(argv=None) -> int:
                         help="time only this shipped scenario (repeatable; default all)")
     parser.add_argument("--scenario_text", default="",
                         help="YAML overrides for every scenario (e.g. a shorter duration)")
+    parser.add_argument("--quick", action="store_true",
+                        help="2 repeats of paper-textbook-water and the floor (a smoke test)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.repeats = min(args.repeats, 2)
+        args.scenario = args.scenario or [FLOOR_SCENARIO]
     available = {p.stem: p for p in sorted((ROOT / "scenarios").glob("*.yaml"))}
     names = args.scenario or list(available)
     unknown = [n for n in names if n not in available]

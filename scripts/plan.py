@@ -52,7 +52,7 @@ def positive_number(text: str) -> float:
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="plan.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="plan.py", description=__doc__)
     parser.add_argument("map", help="map file (YAML, metres)")
     parser.add_argument("--planner", required=True, help="one of: " + ", ".join(PLANNERS))
     parser.add_argument("--seed", type=int, default=0, help="random seed of the ant colonies")

@@ -17,7 +17,7 @@ from planning.cli import ArgumentParser, positive_int, run_main
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="reproduce_paper.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="reproduce_paper.py", description=__doc__)
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--seeds", type=positive_int, default=30, help="seeds per optimiser (>= 1)")
     args = parser.parse_args(argv)

@@ -46,7 +46,7 @@ def plan_reference_maps(out: Path, seed: int = 0) -> list[str]:
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="run_paper.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="run_paper.py", description=__doc__)
     parser.add_argument("--out", default="out", help="output folder")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the plans")
     parser.add_argument("--seeds", type=positive_int, default=30, help="seeds of the reproduction")

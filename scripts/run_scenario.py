@@ -32,7 +32,7 @@ exit status: 0 done, 2 bad input (one line on stderr), 130 interrupted"""
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="run_scenario.py", description=__doc__.splitlines()[0],
+    parser = ArgumentParser(prog="run_scenario.py", description=__doc__,
                             epilog=FILES)
     parser.add_argument("scenario", help="scenario file (YAML)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")

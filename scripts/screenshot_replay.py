@@ -29,7 +29,7 @@ def size(text: str) -> tuple[int, int]:
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="screenshot_replay.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="screenshot_replay.py", description=__doc__)
     parser.add_argument("replay", help="a replay.html")
     parser.add_argument("--out", required=True, help="the PNG to write")
     parser.add_argument("--time", type=float, help="recording time to show [s]; default the end")

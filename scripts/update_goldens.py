@@ -22,7 +22,7 @@ KEYS = ("reached_goal", "collided", "time_to_goal_s", "final_position_error_m",
 
 
 def main(argv=None) -> int:
-    ArgumentParser(prog="update_goldens.py", description=__doc__.splitlines()[0]).parse_args(argv)
+    ArgumentParser(prog="update_goldens.py", description=__doc__).parse_args(argv)
     goldens = {}
     for path in sorted((ROOT / "scenarios").glob("*.yaml")):
         scenario, base = load_scenario(path)
