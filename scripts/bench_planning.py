@@ -4,9 +4,8 @@
 
 Suite: the two reference maps and 60 seeded random maps (5-40 obstacles,
 convex and star-shaped, robot radius 0 and 0.03 m, 3 seeds each); ``--small``
-uses 4 random maps (for the tests); ``--quick`` 12 (5, 20 and 40 obstacles, both
-shapes and radii, 1 seed), 3 seeds per ant colony and a scaling study up to 50
-obstacles. Planners: dijkstra, aco and improved-aco (``--aco-seeds``
+uses 4 random maps (for the tests); ``--quick`` 8 (5 and 20 obstacles, both shapes
+and radii, 1 seed), 3 seeds per ant colony and a scaling study up to 50 obstacles. Planners: dijkstra, aco and improved-aco (``--aco-seeds``
 seeds each), visibility (exact) and gcs (Drake GraphOfConvexSets). Writes
 DIR/results.json, DIR/results.md, DIR/ratios.png and DIR/scaling.png.
 """
@@ -38,7 +37,7 @@ def main(argv=None) -> int:
     parser.add_argument("--aco-seeds", type=positive_int, default=10, help="seeds per ant colony (>= 1)")
     parser.add_argument("--no-scaling", action="store_true", help="skip the scaling study")
     parser.add_argument("--quick", action="store_true",
-                        help="12 random maps, 3 ACO seeds, scaling up to 50 obstacles")
+                        help="8 random maps, 3 ACO seeds, scaling up to 50 obstacles")
     args = parser.parse_args(argv)
     if args.quick and args.aco_seeds == 10:
         args.aco_seeds = 3
@@ -47,7 +46,7 @@ def main(argv=None) -> int:
     if args.small:
         suite.update(random_suite(counts=(5, 20), seeds=(0,), radii=(0.0,)))
     elif args.quick:
-        suite.update(random_suite(counts=(5, 20, 40), seeds=(0,)))
+        suite.update(random_suite(counts=(5, 20), seeds=(0,)))
     else:
         suite.update(random_suite())
     results = {}
