@@ -15,6 +15,8 @@ WRITES = {
                      "diagram.dot", "replay.html"],
     "bench_ablation": ["bench_ablation.json"],
     "bench_aco": ["bench_aco.json"],
+    "bench_amphibious": ["results.json", "results.md"],
+    "bench_replay": ["bench_replay.json"],
     "bench_planning": ["results.json", "results.md", "ratios.png", "scaling.png"],
     "bench_simulation": ["bench_simulation.json"],
     "reproduce_paper": ["results.json", "convergence.png"],
