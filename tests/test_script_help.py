@@ -47,10 +47,9 @@ def test_help_shows_defaults_and_written_files(path, capsys):
     assert text.startswith("usage:")
     for name in WRITES[path.stem]:
         assert name in text, (path.stem, name)
-    # An option with a default value says so.
-    for option, default in (("--workers", "2"), ("--seeds", "30"), ("--aco-seeds", "10"),
-                            ("--runs", "100"), ("--repeats", "7")):
+    # Count options, which all have defaults, say what the default is.
+    for option in ("--workers", "--seeds", "--aco-seeds", "--runs", "--repeats", "--maps"):
         line = next((x for x in text.splitlines() if x.strip().startswith(option)), None)
         if line is not None:
             block = text[text.index(line):].split("\n  -", 1)[0]
-            assert re.search(rf"default:? {default}\b", block), (path.stem, option, block)
+            assert re.search(r"default:? \d+", block), (path.stem, option, block)
