@@ -69,7 +69,12 @@ def render_frames(result, scenario, max_seconds: float = MAX_SECONDS,
     (heading,) = ax.plot([], [], "-", color="goldenrod", lw=2.0, zorder=7)
     arrows = [ax.plot([], [], "-", color="tab:cyan", lw=2.0, zorder=7)[0] for _ in range(4)]
     label = ax.text(0.02, 0.98, "", transform=ax.transAxes, va="top", fontsize=7)
+    moving = [trail, hull, heading, *arrows, label]
+    for artist in moving:  # drawn per frame over a background rendered once (blitting)
+        artist.set_animated(True)
     fig.tight_layout()
+    fig.canvas.draw()
+    background = fig.canvas.copy_from_bbox(fig.bbox)
     out = []
     try:
         xy = trajectory[:, 1:3]
@@ -84,7 +89,9 @@ def render_frames(result, scenario, max_seconds: float = MAX_SECONDS,
             for line, a, b in zip(arrows, starts, ends):
                 line.set_data([a[0], b[0]], [a[1], b[1]])
             label.set_text(f"t = {t:5.1f} s" + (f"  (x{speedup:.1f})" if speedup > 1 else ""))
-            fig.canvas.draw()
+            fig.canvas.restore_region(background)
+            for artist in moving:
+                ax.draw_artist(artist)
             out.append(np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy())
     finally:
         plt.close(fig)
@@ -115,9 +122,11 @@ def write_animation(result, scenario, path: str | Path, max_seconds: float = MAX
         from PIL import Image
 
         def write(tmp: str) -> None:
-            # One palette for every frame (from the last, which has every element drawn).
-            palette = Image.fromarray(frames[-1]).quantize(colors=64,
-                                                           method=Image.Quantize.MEDIANCUT)
+            # One palette for every frame, from the first, middle and last frames side by
+            # side (at the end the hull covers the goal marker, at the start the start's).
+            sample = np.concatenate([frames[0], frames[len(frames) // 2], frames[-1]], axis=1)
+            palette = Image.fromarray(sample).quantize(colors=128,
+                                                       method=Image.Quantize.MEDIANCUT)
             images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE)
                       for f in frames]
             images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
