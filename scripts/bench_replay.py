@@ -35,7 +35,7 @@ SCENARIOS = sorted((ROOT / "scenarios").glob("paper-*.yaml"))
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="bench_replay.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="bench_replay.py", description=__doc__)
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--repeats", type=positive_int, default=3, help="runs per case (>= 1)")
     parser.add_argument("--quick", action="store_true", help="one repeat, no GIF")
