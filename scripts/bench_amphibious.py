@@ -49,7 +49,7 @@ def _table(summary: dict, reference: str) -> str:
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="bench_amphibious.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="bench_amphibious.py", description=__doc__)
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--maps", type=positive_int, default=20, help="random maps (>= 1)")
     parser.add_argument("--aco-seeds", type=positive_int, default=3,
