@@ -253,8 +253,10 @@ def _planner_system(section, build: BuildContext):
     from diagrams.scenario import planning_map  # (scenario.py imports this module)
 
     aco_options = {f.name: getattr(section.aco, f.name) for f in dataclasses.fields(section.aco)}
+    tour_options = {f.name: getattr(section.tour, f.name) for f in dataclasses.fields(section.tour)}
     return PlannerSystem(planning_map(build.map, section.safety_margin), section.kind,
-                         aco_options, build.scenario.random_seed)
+                         aco_options, build.scenario.random_seed, order=section.order,
+                         tour_options=tour_options)
 
 
 def _water_plant(section, build: BuildContext):

@@ -40,6 +40,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from diagrams.errors import ScenarioError
 from diagrams.registry import check_kind
 from planning.aco import AcoParameters
+from planning.tour import ORDER_SOLVERS, TourParameters
 from planning.io import read_text
 from planning.maps import MapSpec, load_map, parse_map
 from systems.allocation import JetParameters
@@ -67,6 +68,9 @@ class MapSection:
     robot_radius: Optional[float] = None  # footprint radius [m]; overrides the map file's
     free_links: Optional[list[list[list[float]]]] = None  # inline given MAKLINK links [m]
     ignore_free_links: bool = False  # build our own MAKLINK links even if the file gives some
+    # Mission targets [[x, y], ...] [m], visited once each between start and goal; None:
+    # the map file's (if any); a list replaces them ([] makes a one-goal run).
+    targets: Optional[list[list[float]]] = None
 
 
 @dataclasses.dataclass
@@ -78,6 +82,10 @@ class PlannerSection:
     # still judged for the hull.
     plan_for_hull: bool = True
     aco: AcoParameters = dataclasses.field(default_factory=AcoParameters)  # ant colonies
+    # Order solver of a mission's targets (planning.tour.ORDER_SOLVERS); used only when
+    # the map has targets.
+    order: str = "improved-aco"
+    tour: TourParameters = dataclasses.field(default_factory=TourParameters)  # order colonies
 
 
 @dataclasses.dataclass
@@ -166,6 +174,10 @@ def validate(scenario: Scenario) -> Scenario:
         raise ScenarioError(f"simulator_config.target_realtime_rate: must be >= 0, "
                             f"got {c.target_realtime_rate}")
     s.planner.aco = _revalidate(s.planner.aco, "planner.aco")
+    if s.planner.order not in ORDER_SOLVERS:
+        raise ScenarioError(f"planner.order: unknown order solver {s.planner.order!r}; "
+                            f"choose from {', '.join(ORDER_SOLVERS)}")
+    s.planner.tour = _revalidate(s.planner.tour, "planner.tour")
     s.plant.sphere = _revalidate(s.plant.sphere, "plant")
     s.plant.jets = _revalidate(s.plant.jets, "plant")
     s.plant.land = _revalidate(s.plant.land, "plant")
@@ -287,12 +299,16 @@ def resolve_map(section: MapSection, base: Path) -> MapSpec:
             changes["robot_radius"] = section.robot_radius
         if section.ignore_free_links:
             changes["free_links"] = None
+        if section.targets is not None:
+            changes["targets"] = section.targets
         return spec.with_changes(**changes) if changes else spec
     data: dict[str, Any] = {"bounds": section.bounds, "obstacles": section.obstacles,
                             "start": section.start, "goal": section.goal,
                             "robot_radius": section.robot_radius or 0.0}
     if section.free_links is not None and not section.ignore_free_links:
         data["free_links"] = section.free_links
+    if section.targets:
+        data["targets"] = section.targets
     return parse_map(data, source="map")
 
 

@@ -44,8 +44,6 @@ targets in the place of the points on the links:
   ``iterations``, or after ``stall_iterations`` without improvement.
 """
 
-from __future__ import annotations
-
 import dataclasses
 import itertools
 import math

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -13,6 +14,7 @@ import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
 from planning.errors import PlanningError
 from planning.maps import MapSpec
 from planning.planners import PlanResult, plan, planner_names
+from planning.tour import EXACT_LIMIT, ORDER_SOLVERS, TourParameters
 
 
 def seed_from_uniform(u: float) -> int:
@@ -21,7 +23,7 @@ def seed_from_uniform(u: float) -> int:
 
 
 class PlannerSystem(LeafSystem):
-    """Plans once, at initialisation, and outputs the waypoints.
+    """Plans once, at initialisation, and outputs the waypoints and which of them are targets.
 
     The plan runs in an initialisation event (``Simulator.Initialize()``). Its
     seed comes from the ``seed_draw`` random input (uniform, fed by a Drake
@@ -34,27 +36,45 @@ class PlannerSystem(LeafSystem):
         - seed_draw (random, uniform; optional)
         output_ports:
         - waypoints
+        - target_flags
 
     ``waypoints`` is abstract: an N x 2 array [m] from start to goal (empty before
-    initialisation).
+    initialisation). ``target_flags`` is abstract too: N bools, True at the waypoints
+    that are mission targets (all False for a one-goal map). A map with targets is
+    planned as a mission (:mod:`planning.mission`): ``planner`` plans the legs,
+    ``order`` orders the targets.
 
     Args:
         spec: the map to plan on.
         planner: any name of :func:`planning.planners.planner_names`.
         aco_options: overrides of the ant colony parameters (used by the ant colonies only).
         default_seed: the seed when ``seed_draw`` is unconnected.
+        order: the order solver of a mission's targets (ignored without targets).
+        tour_options: overrides of :class:`planning.tour.TourParameters` (order colonies).
+
+    Raises:
+        PlanningError: for an unknown planner or order solver, or ``exact`` beyond its limit.
     """
 
     def __init__(self, spec: MapSpec, planner: str, aco_options: dict[str, Any] | None = None,
-                 default_seed: int = 0):
+                 default_seed: int = 0, order: str = "improved-aco",
+                 tour_options: dict[str, Any] | None = None):
         super().__init__()
         if planner not in planner_names():
             raise PlanningError(f"planner.kind: unknown planner {planner!r}; "
                                 f"choose from {', '.join(planner_names())}")
+        if order not in ORDER_SOLVERS:
+            raise PlanningError(f"planner.order: unknown order solver {order!r}; "
+                                f"choose from {', '.join(ORDER_SOLVERS)}")
+        if order == "exact" and len(spec.targets) > EXACT_LIMIT:
+            raise PlanningError(f"planner.order: exact (Held-Karp) handles at most "
+                                f"{EXACT_LIMIT} targets, the map has {len(spec.targets)}")
         self._spec = spec
         self._planner = planner
         self._aco_options = dict(aco_options or {})
         self._default_seed = default_seed
+        self._order = order
+        self._tour_options = TourParameters.from_options(dict(tour_options or {}))
         self._seed_port = self.DeclareVectorInputPort(
             "seed_draw", 1, random_type=RandomDistribution.kUniform)
         self._plan_index = self.DeclareAbstractState(AbstractValue.Make(None))
@@ -62,12 +82,18 @@ class PlannerSystem(LeafSystem):
         self._waypoints_port = self.DeclareAbstractOutputPort(
             "waypoints", lambda: Value(np.zeros((0, 2))), self._calc_waypoints,
             prerequisites_of_calc={self.abstract_state_ticket(self._plan_index)})
+        self._flags_port = self.DeclareAbstractOutputPort(
+            "target_flags", lambda: Value(np.zeros(0, dtype=bool)), self._calc_flags,
+            prerequisites_of_calc={self.abstract_state_ticket(self._plan_index)})
 
     def get_seed_input_port(self):
         return self._seed_port
 
     def get_waypoints_output_port(self):
         return self._waypoints_port
+
+    def get_target_flags_output_port(self):
+        return self._flags_port
 
     def seed(self, context) -> int:
         """The planner's seed in this context."""
@@ -77,7 +103,10 @@ class PlannerSystem(LeafSystem):
 
     def _plan(self, context, state) -> None:
         options = self._aco_options if self._planner in ("aco", "improved-aco") else None
-        result = plan(self._spec, self._planner, seed=self.seed(context), aco_options=options)
+        mission = bool(self._spec.targets)
+        tour = dataclasses.asdict(self._tour_options) if mission else None
+        result = plan(self._spec, self._planner, seed=self.seed(context), aco_options=options,
+                      order=self._order if mission else None, tour_options=tour)
         result.graph = None  # keep the state small and copyable
         state.get_mutable_abstract_state(self._plan_index).set_value(result)
 
@@ -88,3 +117,7 @@ class PlannerSystem(LeafSystem):
     def _calc_waypoints(self, context, output) -> None:
         result = self.get_plan(context)
         output.set_value(np.zeros((0, 2)) if result is None else np.asarray(result.path))
+
+    def _calc_flags(self, context, output) -> None:
+        result = self.get_plan(context)
+        output.set_value(np.zeros(0, dtype=bool) if result is None else result.target_flags)

@@ -39,3 +39,34 @@ def test_seed_follows_the_seed_port(textbook_map):
 def test_unknown_planner_is_refused(textbook_map):
     with pytest.raises(PlanningError, match="planner.kind"):
         PlannerSystem(textbook_map, "teleport")
+
+
+def test_a_mission_outputs_its_waypoints_and_target_flags(experiment_map):
+    targets = [[0.2, 0.2], [1.8, 1.8], [1.0, 0.2]]
+    spec = experiment_map.with_changes(targets=targets)
+    system = PlannerSystem(spec, "visibility", order="exact")
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    assert system.get_target_flags_output_port().Eval(context).shape == (0,)  # before
+    simulator.Initialize()
+    waypoints = system.get_waypoints_output_port().Eval(context)
+    flags = system.get_target_flags_output_port().Eval(context)
+    assert flags.shape == (len(waypoints),) and flags.sum() == 3
+    plan_ = system.get_plan(context)
+    assert [list(p) for p in waypoints[flags]] == [targets[k] for k in plan_.order]
+    assert not flags[0] and not flags[-1]  # start and goal are not targets
+    expected = plan(spec, "visibility", order="exact")
+    assert np.array_equal(waypoints, expected.path)
+
+
+def test_one_goal_flags_are_all_false_and_bad_orders_are_refused(textbook_map, experiment_map):
+    system = PlannerSystem(textbook_map, "dijkstra")
+    simulator = Simulator(system)
+    simulator.Initialize()
+    flags = system.get_target_flags_output_port().Eval(simulator.get_context())
+    assert flags.shape == (8,) and not flags.any()
+    with pytest.raises(PlanningError, match="planner.order"):
+        PlannerSystem(textbook_map, "dijkstra", order="random")
+    many = experiment_map.with_changes(targets=[[0.1 + 0.12 * k, 0.1] for k in range(13)])
+    with pytest.raises(PlanningError, match="at most 12"):
+        PlannerSystem(many, "dijkstra", order="exact")
