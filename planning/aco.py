@@ -52,6 +52,7 @@ import bisect
 import dataclasses
 import itertools
 import math
+import operator
 from typing import Any
 
 import numpy as np
@@ -247,14 +248,14 @@ def roulette(weights: np.ndarray, draw: float) -> int:
 
 
 def weighted_choice(tau: list[float], eta_beta: list[float], alpha: float,
-            feedback: list[float] | None, draw: float) -> int:
+                    feedback: list[float] | None, draw: float) -> int:
     """``roulette(transition_weights(...), draw)`` on lists of floats (the colonies' hot loop)."""
     if alpha == 1:
-        w = [t * e for t, e in zip(tau, eta_beta)]
+        w = map(operator.mul, tau, eta_beta)
     else:
-        w = [t**alpha * e for t, e in zip(tau, eta_beta)]
+        w = (t**alpha * e for t, e in zip(tau, eta_beta))
     if feedback is not None:
-        w = [x * f for x, f in zip(w, feedback)]
+        w = map(operator.mul, w, feedback)
     c = list(itertools.accumulate(w))
     total = c[-1]
     if total > 0 and math.isfinite(total):

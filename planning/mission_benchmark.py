@@ -98,20 +98,25 @@ def evaluate_orders(cost: np.ndarray, colony_seeds: int = 3) -> dict[str, Any]:
         seeds = range(colony_seeds) if solver in ("aco", "improved-aco") else [0]
         runs = []
         for s in seeds:
+            c0 = time.process_time()
             r = solve_order(cost, solver, seed=s, parameters=TourParameters(**options))
             runs.append({"seed": s, "cost": r.cost, "ratio": r.cost / exact, "time_s": r.time_s,
-                         "order": r.order})
+                         "cpu_time_s": time.process_time() - c0, "order": r.order})
         result[name] = runs
     return result
 
 
-def summarise_ratios(ratios: list[float], times: list[float]) -> dict[str, float]:
-    """Median, p95, max ratio, the fraction exactly optimal, and median / p95 time [s]."""
+def summarise_ratios(ratios: list[float], times: list[float],
+                     cpu_times: list[float] | None = None) -> dict[str, float]:
+    """Median, p95, max ratio, the fraction exactly optimal, median / p95 (CPU) time [s]."""
     r, t = np.asarray(ratios), np.asarray(times)
-    return {"runs": int(len(r)), "median": float(np.median(r)),
-            "p95": float(np.percentile(r, 95)), "max": float(np.max(r)),
-            "optimal_fraction": float(np.mean(r <= 1 + OPTIMAL)),
-            "median_time_s": float(np.median(t)), "p95_time_s": float(np.percentile(t, 95))}
+    out = {"runs": int(len(r)), "median": float(np.median(r)),
+           "p95": float(np.percentile(r, 95)), "max": float(np.max(r)),
+           "optimal_fraction": float(np.mean(r <= 1 + OPTIMAL)),
+           "median_time_s": float(np.median(t)), "p95_time_s": float(np.percentile(t, 95))}
+    if cpu_times is not None:
+        out["median_cpu_time_s"] = float(np.median(cpu_times))
+    return out
 
 
 def summarise_orders(results: dict[str, dict[str, Any]]) -> dict[str, dict[str, float]]:
@@ -119,7 +124,8 @@ def summarise_orders(results: dict[str, dict[str, Any]]) -> dict[str, dict[str, 
     summary = {}
     for name in ORDER_VARIANTS:
         runs = [run for r in results.values() for run in r[name]]
-        summary[name] = summarise_ratios([x["ratio"] for x in runs], [x["time_s"] for x in runs])
+        summary[name] = summarise_ratios([x["ratio"] for x in runs], [x["time_s"] for x in runs],
+                                         [x["cpu_time_s"] for x in runs])
     exact_times = [r["exact"]["time_s"] for r in results.values()]
     summary["exact"] = summarise_ratios([1.0] * len(exact_times), exact_times)
     return summary
@@ -185,15 +191,19 @@ def large_instances(sizes=(20, 50, 100), count: int = 10, seed: int = 0,
                 out["peer"] = "LKH-3 (elkai)"
                 row["lkh"] = {"cost": tour_cost(cost, peer), "time_s": peer_time}
             for solver in solvers:
+                c0 = time.process_time()
                 r = solve_order(cost, solver, seed=k)
-                row[solver] = {"cost": r.cost, "time_s": r.time_s}
+                row[solver] = {"cost": r.cost, "time_s": r.time_s,
+                               "cpu_time_s": time.process_time() - c0}
                 if peer is not None:
                     row[solver]["ratio"] = r.cost / row["lkh"]["cost"]
             rows.append(row)
         summary = {}
         for solver in solvers:
             times = [r[solver]["time_s"] for r in rows]
-            entry = {"median_time_s": float(np.median(times))}
+            entry = {"median_time_s": float(np.median(times)),
+                     "median_cpu_time_s": float(np.median([r[solver]["cpu_time_s"]
+                                                           for r in rows]))}
             if out["peer"]:
                 ratios = [r[solver]["ratio"] for r in rows]
                 entry.update(median=float(np.median(ratios)), max=float(np.max(ratios)))
@@ -206,17 +216,23 @@ def large_instances(sizes=(20, 50, 100), count: int = 10, seed: int = 0,
 
 
 def table_i_timing(spec: MapSpec, repeats: int = 3) -> dict[str, Any]:
-    """Time to plan a 10-target mission on the Table I map with the 0.14 m radius (median)."""
+    """Time to plan a 10-target mission on the Table I map with the 0.14 m radius (median).
+
+    Both the wall time and the process's CPU time are reported: on a shared machine
+    the wall time also counts the time other processes hold the cores.
+    """
     mission_map = spec.with_changes(targets=TABLE_I_TARGETS, robot_radius=0.14)
     out = {}
     for planner in ("visibility", "improved-aco"):
-        times, lengths = [], []
+        times, cpu, lengths = [], [], []
         for r in range(repeats):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             mission = plan_mission(mission_map, planner, order="improved-aco", seed=r)
             times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
             lengths.append(mission.length)
         out[planner] = {"median_time_s": statistics.median(times), "times_s": times,
+                        "median_cpu_time_s": statistics.median(cpu), "cpu_times_s": cpu,
                         "median_length_m": statistics.median(lengths)}
     return out
 
@@ -225,11 +241,13 @@ def markdown(summary: dict[str, Any]) -> str:
     """The benchmark's tables."""
     lines = ["Order solvers on the leg matrix (visibility legs), cost / Held-Karp:", "",
              "| solver | runs | median | p95 | max | exactly optimal | median time [ms] |"
-             " p95 time [ms] |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+             " p95 time [ms] | median CPU [ms] |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for name, s in summary["orders"].items():
+        cpu = s.get("median_cpu_time_s")
         lines.append(f"| {name} | {s['runs']} | {s['median']:.4f} | {s['p95']:.4f} | "
-                     f"{s['max']:.4f} | {100 * s['optimal_fraction']:.0f} % | "
-                     f"{1000 * s['median_time_s']:.1f} | {1000 * s['p95_time_s']:.1f} |")
+                     f"{s['max']:.4f} | {100 * s['optimal_fraction']:.1f} % | "
+                     f"{1000 * s['median_time_s']:.1f} | {1000 * s['p95_time_s']:.1f} | "
+                     f"{'-' if cpu is None else f'{1000 * cpu:.1f}'} |")
     legs = summary.get("legs")
     if legs:
         lines += ["", "Leg planners (exact order on each matrix): improved-aco legs / visibility "
@@ -241,17 +259,21 @@ def markdown(summary: dict[str, Any]) -> str:
     if large:
         peer = large["peer"]
         lines += ["", f"Obstacle-free missions, cost / {peer or 'no peer (elkai not installed)'}:",
-                  "", "| targets | solver | median ratio | max ratio | median time [s] |",
-                  "|---:|---|---:|---:|---:|"]
+                  "", "| targets | solver | median ratio | max ratio | median time [s] |"
+                  " median CPU [s] |", "|---:|---|---:|---:|---:|---:|"]
         for n, block in large["sizes"].items():
             for solver, s in block["summary"].items():
                 med = f"{s['median']:.4f}" if "median" in s else "-"
                 mx = f"{s['max']:.4f}" if "max" in s else "-"
-                lines.append(f"| {n} | {solver} | {med} | {mx} | {s['median_time_s']:.3f} |")
+                cpu = f"{s['median_cpu_time_s']:.3f}" if "median_cpu_time_s" in s else "-"
+                lines.append(f"| {n} | {solver} | {med} | {mx} | {s['median_time_s']:.3f} | "
+                             f"{cpu} |")
     timing = summary.get("table_i")
     if timing:
         lines += ["", "10-target mission on the Table I map (0.14 m radius), end to end:", "",
-                  "| legs | median time [s] | length [m] |", "|---|---:|---:|"]
+                  "| legs | median wall time [s] | median CPU time [s] | length [m] |",
+                  "|---|---:|---:|---:|"]
         for planner, t in timing.items():
-            lines.append(f"| {planner} | {t['median_time_s']:.2f} | {t['median_length_m']:.4f} |")
+            lines.append(f"| {planner} | {t['median_time_s']:.2f} | {t['median_cpu_time_s']:.2f} | "
+                         f"{t['median_length_m']:.4f} |")
     return "\n".join(lines) + "\n"
