@@ -11,6 +11,7 @@ from pydrake.common.value import AbstractValue, Value
 from pydrake.systems.framework import LeafSystem
 
 import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
+from planning.cost import RobotSpeeds, TravelCost
 from planning.errors import PlanningError
 from planning.maps import MapSpec
 from planning.planners import PlanResult, plan, planner_names
@@ -49,6 +50,8 @@ class PlannerSystem(LeafSystem):
         planner: any name of :func:`planning.planners.planner_names`.
         aco_options: overrides of the ant colony parameters (used by the ant colonies only).
         default_seed: the seed when ``seed_draw`` is unconnected.
+        speeds: the robot's speeds and crossing time of the cost model (on a map with
+            water the planners minimise travel time; default the default robot's).
         order: the order solver of a mission's targets (ignored without targets).
         tour_options: overrides of :class:`planning.tour.TourParameters` (order colonies).
 
@@ -57,8 +60,8 @@ class PlannerSystem(LeafSystem):
     """
 
     def __init__(self, spec: MapSpec, planner: str, aco_options: dict[str, Any] | None = None,
-                 default_seed: int = 0, order: str = "improved-aco",
-                 tour_options: dict[str, Any] | None = None):
+                 default_seed: int = 0, speeds: RobotSpeeds | None = None,
+                 order: str = "improved-aco", tour_options: dict[str, Any] | None = None):
         super().__init__()
         if planner not in planner_names():
             raise PlanningError(f"planner.kind: unknown planner {planner!r}; "
@@ -75,6 +78,7 @@ class PlannerSystem(LeafSystem):
         self._default_seed = default_seed
         self._order = order
         self._tour_options = TourParameters.from_options(dict(tour_options or {}))
+        self._cost = TravelCost.for_map(spec, speeds)
         self._seed_port = self.DeclareVectorInputPort(
             "seed_draw", 1, random_type=RandomDistribution.kUniform)
         self._plan_index = self.DeclareAbstractState(AbstractValue.Make(None))
@@ -106,7 +110,8 @@ class PlannerSystem(LeafSystem):
         mission = bool(self._spec.targets)
         tour = dataclasses.asdict(self._tour_options) if mission else None
         result = plan(self._spec, self._planner, seed=self.seed(context), aco_options=options,
-                      order=self._order if mission else None, tour_options=tour)
+                      cost=self._cost, order=self._order if mission else None,
+                      tour_options=tour)
         result.graph = None  # keep the state small and copyable
         state.get_mutable_abstract_state(self._plan_index).set_value(result)
 

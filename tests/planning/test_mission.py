@@ -132,3 +132,25 @@ def test_bad_order_solver(mission_map):
         robot_radius=0.0, targets=[[0.1 + 0.12 * k, 0.1] for k in range(13)])
     with pytest.raises(PlanningError, match="at most 12 targets"):
         plan(many, "dijkstra", order="exact")
+
+
+def test_legs_on_a_map_with_water_cost_their_travel_time():
+    # Water is the right half; obstacle-free, so each visibility leg is straight and its
+    # time follows by hand: land at 0.08 m/s, water at 0.10 m/s, 3 s per crossing.
+    from planning.cost import TravelCost
+
+    spec = parse_map({"bounds": [0, 0, 2, 1], "obstacles": [], "start": [0.2, 0.5],
+                      "goal": [1.8, 0.5], "water": [[[1, 0], [2, 0], [2, 1], [1, 1]]],
+                      "targets": [[0.6, 0.5], [1.4, 0.5]]})
+    cost = TravelCost.for_map(spec)
+    mission = plan_mission(spec, "visibility", order="exact", cost=cost)
+    assert mission.tour.order == [0, 1]
+    # S -> t0: 0.4 m of land; t0 -> t1: 0.4 m land + 0.4 m water + a crossing; t1 -> T: 0.4 m water
+    assert [leg.cost for leg in mission.legs] == pytest.approx(
+        [0.4 / 0.08, 0.4 / 0.08 + 0.4 / 0.10 + 3.0, 0.4 / 0.10])
+    assert mission.tour.cost == pytest.approx(sum(leg.cost for leg in mission.legs))
+    assert mission.legs[1].length == pytest.approx(0.8)
+    # dijkstra legs plan on the terrain-refined graph and cost seconds too
+    dijkstra = plan_mission(spec, "dijkstra", order="exact", cost=cost)
+    for leg in dijkstra.legs:
+        assert leg.cost == pytest.approx(cost.path_time(leg.path))
