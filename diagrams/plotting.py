@@ -171,7 +171,7 @@ def plan_figure(spec: MapSpec, graph: MaklinkGraph | None, cspace: Configuration
 
 
 def trajectory_figure(spec: MapSpec, waypoints: np.ndarray, trajectory: np.ndarray,
-                      title: str = ""):
+                      title: str = "", order: Sequence[int] | None = None):
     """The map, the planned path, the driven trajectory and the valid measured points.
 
     Args:
@@ -179,9 +179,11 @@ def trajectory_figure(spec: MapSpec, waypoints: np.ndarray, trajectory: np.ndarr
         waypoints: planned N x 2 path [m].
         trajectory: rows (t, x, y, psi, u, v, r, x_meas, y_meas, psi_meas, valid, ...).
         title: drawn small above the axes.
+        order: a mission's visiting order; its targets are numbered by it.
     """
     fig, ax = new_map_axes(spec, size=4.6)
     draw_map(ax, spec)
+    draw_targets(ax, spec.targets, order or None)
     waypoints = np.asarray(waypoints)
     ax.plot(waypoints[:, 0], waypoints[:, 1], "--", color="tab:orange", lw=1.2,
             marker="o", markersize=3, label="planned path")

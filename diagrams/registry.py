@@ -23,7 +23,10 @@ Port contracts (name: size; "abstract" is an N x 2 waypoint array [m]):
 
 - planner: output ``waypoints`` (abstract); optional input ``seed_draw`` (1,
   uniform random; fed from the diagram's seed); a method ``get_plan(context)``
-  returning an object with ``path`` (N x 2 [m]) and ``length`` [m].
+  returning an object with ``path`` (N x 2 [m]) and ``length`` [m]. Optionally an
+  output ``target_flags`` (abstract, N bools: the mission's target waypoints), and
+  ``order`` / ``target_waypoints`` on the plan, connected to and read from the
+  controller when both have them.
 - plant: input ``jet_thrusts`` (4) [N]; optional inputs ``current`` (2) [m/s] and
   ``current_acceleration`` (2) [m/s^2];
   output ``state`` (6): x, y [m], psi [rad], u, v [m/s], r [rad/s]; a method
@@ -32,7 +35,8 @@ Port contracts (name: size; "abstract" is an N x 2 waypoint array [m]):
   ``measurement_valid`` (1) [0/1].
 - controller: inputs ``waypoints`` (abstract), ``measured_pose`` (3),
   ``measurement_valid`` (1); outputs ``jet_thrusts`` (4) [N] and ``status`` (2):
-  active waypoint index, goal reached 0/1.
+  active waypoint index, goal reached 0/1; optional input ``target_flags``
+  (abstract) and output ``mission_status`` (2): targets reached, seconds dwelt.
 - current: output ``velocity`` (2) [m/s], world frame, and optionally
   ``acceleration`` (2) [m/s^2] (connected to the plant's ``current_acceleration``
   when both have it); a factory may return None (kind ``none``: no current).
@@ -96,6 +100,7 @@ SLOTS: dict[str, Slot] = {
     "sensor": Slot(inputs={"state": 6}, outputs={"measured_pose": 3, "measurement_valid": 1}),
     "controller": Slot(inputs={"waypoints": ABSTRACT, "measured_pose": 3,
                                "measurement_valid": 1},
+                       optional_inputs={"target_flags": ABSTRACT},
                        outputs={"jet_thrusts": 4, "status": 2}),
     "current": Slot(inputs={}, outputs={"velocity": 2}),
 }

@@ -112,6 +112,9 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
     # 4. The controller closes the loop.
     controller = add_slot("controller", s.controller)
     builder.Connect(planner.GetOutputPort("waypoints"), controller.GetInputPort("waypoints"))
+    if planner.HasOutputPort("target_flags") and controller.HasInputPort("target_flags"):
+        builder.Connect(planner.GetOutputPort("target_flags"),
+                        controller.GetInputPort("target_flags"))
     for name in ("measured_pose", "measurement_valid"):
         builder.Connect(sensor.GetOutputPort(name), controller.GetInputPort(name))
     builder.Connect(controller.GetOutputPort("jet_thrusts"), plant.GetInputPort("jet_thrusts"))
@@ -126,6 +129,11 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
         logger = LogVectorOutput(port, builder, s.log_period)
         logger.set_name(f"{name}_log")
         loggers[name] = logger
+    if controller.HasOutputPort("mission_status"):  # targets reached, dwell
+        logger = LogVectorOutput(controller.GetOutputPort("mission_status"), builder,
+                                 s.log_period)
+        logger.set_name("mission_status_log")
+        loggers["mission_status"] = logger
 
     diagram = builder.Build()
     diagram.set_name("amphisphere")
@@ -141,6 +149,8 @@ class SimulationResult:
     summary: dict[str, Any]
     graphviz: str
     map: MapSpec
+    # One bool per waypoint: True at a mission's targets (the planner's target_flags).
+    target_flags: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, bool))
 
 
 def signed_clearance(spec: MapSpec, xy: np.ndarray, radius: float) -> np.ndarray:
@@ -215,6 +225,20 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
     xy = state[:, :2]
     final_xy = plant.GetOutputPort("state").Eval(plant.GetMyContextFromRoot(context))[:2]
     reached = bool(status_port.Eval(controller_context)[1] > 0.5)
+    # A mission's targets, from the planner's flags and the controller's count.
+    target_waypoints = list(getattr(plan_result, "target_waypoints", None) or [])
+    flags = np.zeros(len(waypoints), dtype=bool)
+    flags[target_waypoints] = True
+    arrivals: list[float | None] = [None] * len(target_waypoints)
+    targets_reached = 0
+    if "mission_status" in logs:
+        counts = logs["mission_status"].data()[0, :n]
+        for k in range(len(target_waypoints)):
+            rows = np.nonzero(counts >= k + 1)[0]
+            arrivals[k] = float(t[rows[0]]) if len(rows) else None
+        targets_reached = int(controller.GetOutputPort("mission_status").Eval(
+            controller_context)[0])
+    reached = reached and targets_reached == len(target_waypoints)
     reached_rows = np.nonzero(status[:, 1] > 0.5)[0]
     time_to_goal = (float(t[reached_rows[0]]) if len(reached_rows) else sim_time) if reached \
         else None
@@ -244,6 +268,9 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
         "scenario": s.name,
         "reached_goal": reached,
         "not_reached_reason": reason,
+        "targets_reached": targets_reached,
+        "target_arrival_times_s": arrivals,
+        "mission_order": list(getattr(plan_result, "order", None) or []),
         "time_to_goal_s": time_to_goal,
         "final_position_error_m": float(np.hypot(*(final_xy - np.asarray(spec.goal)))),
         "min_clearance_m": float(np.min(clearance)),
@@ -269,7 +296,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
                          if callable(getattr(planner, "seed", None)) else None),
         "dropout_fraction": float(1.0 - np.mean(valid)) if len(valid) else 0.0,
     }
-    return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec)
+    return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec,
+                            flags)
 
 
 def tracking_gaps(valid: np.ndarray, period: float) -> tuple[float, float]:
@@ -289,6 +317,9 @@ def summary_line(summary: dict[str, Any]) -> str:
     if summary["collided"]:
         outcome += ", COLLIDED"
     ttg = summary["time_to_goal_s"]
+    if summary.get("target_arrival_times_s"):
+        outcome += (f" after {summary['targets_reached']} of "
+                    f"{len(summary['target_arrival_times_s'])} targets")
     return (f"{summary['scenario'] or 'scenario'}: {outcome}"
             f"{f' in {ttg:.1f} s' if ttg is not None else ''}; "
             f"planned {summary['planned_length_m']:.3f} m, travelled "
@@ -317,6 +348,7 @@ def write_outputs(result: SimulationResult, out: Path) -> list[Path]:
              atomic_write_json(out / "summary.json", result.summary),
              atomic_write_text(out / "diagram.dot", result.graphviz)]
     paths.append(save_figure(trajectory_figure(result.map, result.waypoints, result.trajectory,
-                                               summary_line(result.summary)),
+                                               summary_line(result.summary),
+                                               order=result.summary.get("mission_order")),
                              out / "trajectory.png"))
     return paths

@@ -18,7 +18,7 @@ GOLDEN = ROOT / "tests" / "diagrams" / "goldens" / "summaries.json"
 KEYS = ("reached_goal", "collided", "time_to_goal_s", "final_position_error_m",
         "min_clearance_m", "hull_clearance_m", "planned_length_m", "travelled_length_m",
         "max_cross_track_error_m", "jet_saturation_fraction", "tracking_lost_s", "sim_time_s",
-        "planner", "plant", "sensor", "controller", "seed")
+        "targets_reached", "mission_order", "planner", "plant", "sensor", "controller", "seed")
 
 
 def main(argv=None) -> int:

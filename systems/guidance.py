@@ -67,6 +67,12 @@ class ControllerParameters:
     # Longest dead reckoning without a valid sample; then hold (zero thrust) [s].
     # 1 s: at cruise the estimate drifts by at most ~0.1 m, less than the hull radius.
     max_dead_reckoning: float = 1.0
+    # Multi-target missions: a target waypoint counts as passed within this distance [m]
+    # (ours: 2 cm, under the 3 cm planning margin of the shipped scenarios)...
+    target_tolerance: float = 0.02
+    # ...and the robot stops there and dwells this long before leaving [s] (0: it passes
+    # through at its corner speed without stopping).
+    dwell_time: float = 0.0
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -76,7 +82,7 @@ class ControllerParameters:
             if not math.isfinite(value) or value < 0:
                 raise ValueError(f"controller.{f.name}: must be a finite number >= 0, got {value}")
         for name in ("period", "lookahead", "cruise_speed", "braking_deceleration",
-                     "goal_tolerance"):
+                     "goal_tolerance", "target_tolerance"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"controller.{name}: must be > 0, got {getattr(self, name)}")
         if not 0 < self.estimator_alpha <= 1:
@@ -112,15 +118,17 @@ def segment_frame(p0, p1, position):
 
 
 def advance_waypoint(waypoints: np.ndarray, index: int, position: np.ndarray,
-                     acceptance_radius: float) -> int:
+                     acceptance_radius: float, limit: int | None = None) -> int:
     """Index of the active waypoint (the end of the active segment) after a step.
 
     Moves on while the robot is within the acceptance radius of the active
-    waypoint or past it along its segment; never past the last waypoint.
+    waypoint or past it along its segment; never past the last waypoint, nor past
+    ``limit`` (a mission's next target, which must be reached, not cut).
     """
     last = len(waypoints) - 1
     index = max(1, min(index, last))
-    while index < last:
+    stop = last if limit is None else max(1, min(limit, last))
+    while index < stop:
         s, _, length, _ = segment_frame(waypoints[index - 1], waypoints[index], position)
         gap = math.hypot(waypoints[index][0] - position[0], waypoints[index][1] - position[1])
         if gap <= acceptance_radius or s >= length:

@@ -47,8 +47,18 @@ class WaypointController(LeafSystem):
     stopping the gait) and then commands zero thrust; the first valid sample
     restarts the estimate from the measurement and the run resumes.
 
-    The waypoints, converted once per plan to float pairs, live in a cache entry
-    of the Context (invalidated when the ``waypoints`` input changes).
+    Multi-target missions: the optional ``target_flags`` input marks the waypoints
+    that are targets. The active waypoint never moves past the next unreached
+    target. With ``dwell_time`` 0 the robot passes it at its corner speed and it
+    counts as reached within ``target_tolerance``; with ``dwell_time`` > 0 the
+    speed profile brakes to rest at it, it counts as reached once within the
+    tolerance and slower than ``stop_speed``, and the robot holds there (homing
+    back when pushed out of the tolerance) for ``dwell_time`` seconds before it
+    leaves. Near a target it homes on it, as on the goal. The goal counts as
+    reached only after every target.
+
+    The waypoints, converted once per plan to float pairs, and the target indices
+    live in cache entries of the Context (invalidated when their inputs change).
 
     .. pydrake_system::
         name: WaypointController
@@ -56,12 +66,17 @@ class WaypointController(LeafSystem):
         - waypoints
         - measured_pose
         - measurement_valid
+        - target_flags (optional)
         output_ports:
         - jet_thrusts
         - status
+        - mission_status
 
     ``waypoints`` is abstract: an N x 2 array [m] from start to goal.
-    ``status`` (2) is (active waypoint index, goal reached 0/1).
+    ``target_flags`` is abstract: N bools, True at the target waypoints (unconnected:
+    no targets). ``status`` (2) is (active waypoint index, goal reached 0/1).
+    ``mission_status`` (2) is (targets reached so far, seconds dwelt at the current
+    target, -1 when not dwelling).
 
     Args:
         parameters: gains and limits.
@@ -93,14 +108,22 @@ class WaypointController(LeafSystem):
             "waypoints as (x, y) float pairs",
             ValueProducer(allocate=lambda: AbstractValue.Make([]), calc=self._calc_path),
             {self._waypoints_port.ticket()})
+        self._flags_port = self.DeclareAbstractInputPort(
+            "target_flags", Value(np.zeros(0, dtype=bool)))
+        self._targets_cache = self.DeclareCacheEntry(
+            "indices of the target waypoints",
+            ValueProducer(allocate=lambda: AbstractValue.Make([]), calc=self._calc_targets),
+            {self._flags_port.ticket(), self._waypoints_port.ticket()})
         self._pose_port = self.DeclareVectorInputPort("measured_pose", 3)
         self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._estimate_index = self.DeclareDiscreteState(_ESTIMATE_SIZE)
         self._status_index = self.DeclareDiscreteState(np.array([1.0, 0.0]))
         self._thrust_index = self.DeclareDiscreteState(4)
+        self._mission_index = self.DeclareDiscreteState(np.array([0.0, -1.0]))
         self.DeclarePeriodicDiscreteUpdateEvent(parameters.period, 0.0, self._update)
         self._thrust_port = self.DeclareStateOutputPort("jet_thrusts", self._thrust_index)
         self._status_port = self.DeclareStateOutputPort("status", self._status_index)
+        self._mission_port = self.DeclareStateOutputPort("mission_status", self._mission_index)
 
     def get_waypoints_input_port(self):
         return self._waypoints_port
@@ -116,6 +139,21 @@ class WaypointController(LeafSystem):
 
     def get_status_output_port(self):
         return self._status_port
+
+    def get_target_flags_input_port(self):
+        return self._flags_port
+
+    def get_mission_status_output_port(self):
+        return self._mission_port
+
+    def _calc_targets(self, context, value) -> None:
+        """Indices of the flagged waypoints, in order (the cache entry's calc)."""
+        flags = np.asarray(self._flags_port.Eval(context) if self._flags_port.HasValue(context)
+                           else np.zeros(0, dtype=bool), dtype=bool).reshape(-1)
+        n = len(np.asarray(self._waypoints_port.Eval(context)).reshape(-1, 2))
+        if flags.size and flags.size != n:
+            raise ValueError(f"target_flags: {flags.size} flags for {n} waypoints")
+        value.set_value([int(k) for k in np.flatnonzero(flags)])
 
     def _calc_path(self, context, value) -> None:
         """The waypoints as a list of float pairs (the cache entry's calc)."""
@@ -157,6 +195,7 @@ class WaypointController(LeafSystem):
         estimate = context.get_discrete_state(self._estimate_index).get_value().copy()
         index, reached = context.get_discrete_state(self._status_index).get_value()
         index = int(index)
+        mission = context.get_discrete_state(self._mission_index).get_value().copy()
 
         holding = estimate[7] > p.max_dead_reckoning  # before this sample
         estimate[7] = 0.0 if valid else estimate[7] + p.period
@@ -179,28 +218,75 @@ class WaypointController(LeafSystem):
         elif estimate[6] > 0.5 and len(path) >= 2 and reached < 0.5:
             x, y, psi, vx, vy, r = map(float, estimate[:6])
             position = (x, y)
-            radius = max(p.acceptance_radius, math.hypot(vx, vy) * p.anticipation_time)
-            index = advance_waypoint(path, index, position, radius)
-            goal = path[-1]
-            distance = math.hypot(goal[0] - x, goal[1] - y)
-            if distance <= p.goal_tolerance and math.hypot(vx, vy) <= p.stop_speed:
-                reached = 1.0
-            else:
+            speed = math.hypot(vx, vy)
+            targets = self._targets_cache.Eval(context)
+            count, dwell = int(mission[0]), float(mission[1])
+            radius = max(p.acceptance_radius, speed * p.anticipation_time)
+            course = u_d = None
+            if dwell >= 0:  # dwelling at the target just reached (the active waypoint)
+                dwell += p.period
+                if dwell >= p.dwell_time - 1e-9:
+                    dwell = -1.0  # leave on this tick
+                else:
+                    tx, ty = path[index]
+                    gap = math.hypot(tx - x, ty - y)
+                    if gap <= p.target_tolerance:
+                        course, u_d = 0.0, 0.0  # hold at rest
+                    else:  # pushed off: home back slowly
+                        course = math.atan2(ty - y, tx - x)
+                        u_d = desired_speed(p, gap)
+            if course is None:
+                upcoming = targets[count] if count < len(targets) else None
+                index = advance_waypoint(path, index, position, radius, upcoming)
+                if upcoming is not None and index == upcoming:
+                    tx, ty = path[index]
+                    gap = math.hypot(tx - x, ty - y)
+                    stops = p.dwell_time > 0
+                    if gap <= p.target_tolerance and (not stops or speed <= p.stop_speed):
+                        count += 1  # target reached
+                        if stops:
+                            dwell, course, u_d = 0.0, 0.0, 0.0
+                        else:
+                            upcoming = targets[count] if count < len(targets) else None
+                            index = advance_waypoint(path, index, position, radius, upcoming)
+            if course is None:
+                goal = path[-1]
+                distance = math.hypot(goal[0] - x, goal[1] - y)
                 last = len(path) - 1
-                if distance <= p.goal_tolerance:
+                done = count >= len(targets)  # every target reached: the goal is next
+                upcoming = None if done else targets[count]
+                if done and distance <= p.goal_tolerance and speed <= p.stop_speed:
+                    reached = 1.0
+                elif done and distance <= p.goal_tolerance:
                     course, u_d = 0.0, 0.0  # brake to rest
                 else:
-                    passed = False
-                    if index == last:
-                        s, _, length, _ = segment_frame(path[-2], goal, position)
-                        passed = s >= length
-                    if index == last and (distance <= p.lookahead or passed):
-                        course = math.atan2(goal[1] - y, goal[0] - x)  # home on the goal
+                    # The active waypoint is the next stop when it is the goal, or a
+                    # target the robot stops at; a pass-through target is homed on too.
+                    at_target = upcoming is not None and index == upcoming
+                    # Brake for the next stop: the goal once every target is reached, a
+                    # target the robot dwells at, none before a pass-through target (the
+                    # corner speeds slow it there; a round trip's goal is its start).
+                    stop_distance = distance
+                    if upcoming is not None:
+                        stop_distance = math.inf if p.dwell_time <= 0 else math.hypot(
+                            path[upcoming][0] - x, path[upcoming][1] - y)
+                    aim = path[index]
+                    aim_distance = math.hypot(aim[0] - x, aim[1] - y)
+                    if at_target and p.dwell_time > 0 and aim_distance <= p.target_tolerance:
+                        course, u_d = 0.0, 0.0  # at the stop, still too fast to count: brake
                     else:
-                        course, _ = los_course(path, index, position, p.lookahead)
-                    to_waypoint = math.hypot(path[index][0] - x, path[index][1] - y)
-                    u_d = desired_speed(p, distance, to_waypoint,
-                                        corner_speed(p, path, index))
+                        passed = False
+                        if index == last or at_target:
+                            s, _, length, _ = segment_frame(path[index - 1], aim, position)
+                            passed = s >= length
+                        if (index == last or at_target) and (aim_distance <= p.lookahead
+                                                             or passed):
+                            course = math.atan2(aim[1] - y, aim[0] - x)  # home on it
+                        else:
+                            course, _ = los_course(path, index, position, p.lookahead)
+                        u_d = desired_speed(p, stop_distance, aim_distance,
+                                            corner_speed(p, path, index))
+            if course is not None:
                 desired = (u_d * math.cos(course), u_d * math.sin(course))
                 force = translation_force(self._drag, p.velocity_kp, desired, (vx, vy))
                 psi_d = heading_for_force(force, psi, p.force_deadband)
@@ -211,6 +297,8 @@ class WaypointController(LeafSystem):
                     p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * r,
                 )
                 thrusts = self._allocator.allocate(wrench, self._jets.max_thrust)
+            mission = np.array([float(count), dwell])
         discrete_state.get_mutable_vector(self._estimate_index).SetFromVector(estimate)
         discrete_state.get_mutable_vector(self._status_index).SetFromVector([index, reached])
         discrete_state.get_mutable_vector(self._thrust_index).SetFromVector(thrusts)
+        discrete_state.get_mutable_vector(self._mission_index).SetFromVector(mission)

@@ -128,3 +128,37 @@ def test_every_kind_swaps_in(planner, plant, sensor):
     summary = run(scenario=scenario, base_dir=base).summary
     assert (summary["planner"], summary["plant"], summary["sensor"]) == (planner, plant, sensor)
     assert summary["sim_time_s"] == pytest.approx(1.0)
+
+
+MULTITARGET = [p.stem for p in SCENARIOS if "multitarget" in p.stem]
+
+
+@pytest.mark.parametrize("name", MULTITARGET)
+def test_multitarget_scenarios_reach_every_target_in_order(full_runs, name):
+    result = full_runs[name]
+    s, spec = result.summary, result.map
+    dwell = load_scenario(ROOT / "scenarios" / f"{name}.yaml")[0].controller.los.dwell_time
+    assert len(spec.targets) == 6 and s["targets_reached"] == 6 and dwell == 2.0
+    order, arrivals = s["mission_order"], s["target_arrival_times_s"]
+    assert sorted(order) == list(range(6))
+    assert None not in arrivals and arrivals == sorted(arrivals)
+    assert np.all(np.diff(arrivals) >= dwell)  # it dwelt at each before leaving
+    assert s["reached_goal"] and s["time_to_goal_s"] > arrivals[-1] + dwell  # then the goal
+    # The planner's flags mark exactly the targets, in the visiting order.
+    assert np.array_equal(result.waypoints[result.target_flags],
+                          np.array([spec.targets[k] for k in order]))
+    t, xy = result.trajectory[:, 0], result.trajectory[:, 1:3]
+    for k, at in zip(order, arrivals):
+        target = np.asarray(spec.targets[k])
+        row = int(np.searchsorted(t, at))
+        # At its arrival the true centre is within the 2 cm tolerance (judged on the
+        # estimate, so allow 5 mm of estimation error), and it stays there while it dwells.
+        assert np.linalg.norm(xy[row] - target) <= 0.025, (k, at)
+        during = (t >= at) & (t <= at + dwell - 0.05)
+        assert np.max(np.linalg.norm(xy[during] - target, axis=1)) <= 0.03, (k, at)
+
+
+def test_one_goal_summaries_report_no_targets(full_runs):
+    s = full_runs["paper-experiment-land"].summary
+    assert (s["targets_reached"], s["target_arrival_times_s"], s["mission_order"]) == (0, [], [])
+    assert not full_runs["paper-experiment-land"].target_flags.any()

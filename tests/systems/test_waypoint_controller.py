@@ -128,3 +128,92 @@ def test_speed_limit_caps_the_cruise_speed():
     assert wrench[0] == pytest.approx(surge_drag(SphereParameters(), 0.08) + 2.0 * 0.08)
     with pytest.raises(ValueError, match="speed_limit"):
         WaypointController(ControllerParameters(), SphereParameters(), JetParameters(), 0.0)
+
+
+# ----------------------------------------------------------------- multi-target missions
+
+L_PATH = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])  # a target at the corner (1, 0)
+
+
+def make_mission(waypoints, flags, pose, dwell_time=0.0):
+    parameters = ControllerParameters(dwell_time=dwell_time)
+    controller = WaypointController(parameters, SphereParameters(), JetParameters())
+    context = controller.CreateDefaultContext()
+    controller.get_waypoints_input_port().FixValue(context, Value(np.asarray(waypoints)))
+    controller.get_target_flags_input_port().FixValue(context, Value(np.asarray(flags, bool)))
+    controller.get_measured_pose_input_port().FixValue(context, list(pose))
+    controller.get_measurement_valid_input_port().FixValue(context, [1.0])
+    return controller, context
+
+
+def test_a_target_is_not_cut_and_counts_within_its_tolerance():
+    # 3 cm short of the corner, at rest: inside the acceptance circle (4 cm at rest),
+    # which moves a plain waypoint on; a target holds the active index until the robot
+    # is within its 2 cm tolerance.
+    plain, context = make(L_PATH, (0.97, 0.0, 0.0))
+    step(plain, context, 2)
+    assert plain.get_status_output_port().Eval(context)[0] == 2  # plain: moved on
+    controller, context = make_mission(L_PATH, [False, True, False], (0.97, 0.0, 0.0))
+    assert controller.get_mission_status_output_port().size() == 2
+    step(controller, context, 2)
+    assert controller.get_status_output_port().Eval(context)[0] == 1
+    assert controller.get_mission_status_output_port().Eval(context)[0] == 0
+    controller, context = make_mission(L_PATH, [False, True, False], (0.99, 0.005, 0.0))
+    step(controller, context, 2)
+    assert controller.get_mission_status_output_port().Eval(context)[0] == 1
+    assert controller.get_status_output_port().Eval(context)[0] == 2
+
+
+def test_dwell_holds_at_the_target_for_the_dwell_time():
+    # At rest on the target: it counts at once, the jets hold (zero thrust at rest) for
+    # dwell_time = 0.1 s = 5 ticks of 20 ms, then the robot leaves towards (1, 1).
+    controller, context = make_mission(L_PATH, [False, True, False], (1.0, 0.0, 0.0),
+                                       dwell_time=0.1)
+    step(controller, context)  # the estimate starts from the first sample: arrived
+    mission = controller.get_mission_status_output_port().Eval(context)
+    assert mission[0] == 1 and mission[1] == pytest.approx(0.0)
+    for k in range(1, 5):
+        step(controller, context)
+        assert controller.get_mission_status_output_port().Eval(context)[1] == \
+            pytest.approx(0.02 * k)
+        assert controller.get_jet_thrusts_output_port().Eval(context) == pytest.approx([0.0] * 4)
+        assert controller.get_status_output_port().Eval(context)[0] == 1
+    step(controller, context)
+    assert controller.get_mission_status_output_port().Eval(context)[1] == -1.0  # left
+    assert controller.get_status_output_port().Eval(context)[0] == 2
+    assert np.max(controller.get_jet_thrusts_output_port().Eval(context)) > 0.01
+
+
+def test_a_dwell_target_must_be_reached_slowly():
+    controller, context = make_mission(L_PATH, [False, True, False], (0.0, 0.0, 0.0),
+                                       dwell_time=1.0)
+    step(controller, context)
+    # 1 cm from the target but moving at 5 cm/s (the estimator's velocity, set by hand):
+    # within the tolerance, still too fast to count.
+    state = context.get_mutable_discrete_state(0)
+    estimate = state.get_value().copy()
+    estimate[:2], estimate[3:5] = (0.99, 0.0), (0.05, 0.0)
+    state.SetFromVector(estimate)
+    controller.get_measured_pose_input_port().FixValue(context, [0.991, 0.0, 0.0])
+    step(controller, context)
+    assert controller.get_mission_status_output_port().Eval(context)[0] == 0
+    assert controller.get_status_output_port().Eval(context)[0] == 1
+
+
+def test_round_trip_does_not_end_at_the_start():
+    # Goal = start: at rest on the goal, but the target is not visited yet.
+    path = [[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]
+    controller, context = make_mission(path, [False, True, False], (0.0, 0.0, 0.0))
+    step(controller, context, 5)
+    assert controller.get_status_output_port().Eval(context)[1] == 0.0
+    assert np.max(controller.get_jet_thrusts_output_port().Eval(context)) > 0.01
+    # The same path without the flag is a plain path whose goal is where the robot is.
+    controller, context = make(path, (0.0, 0.0, 0.0))
+    step(controller, context, 5)
+    assert controller.get_status_output_port().Eval(context)[1] == 1.0
+
+
+def test_flags_must_match_the_waypoints():
+    controller, context = make_mission(L_PATH, [False, True], (0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="target_flags: 2 flags for 3 waypoints"):
+        step(controller, context)
