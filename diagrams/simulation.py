@@ -167,8 +167,9 @@ class SimulationResult:
     graphviz: str
     map: MapSpec
     scenario: Scenario | None = None  # the scenario that was run
-    # One bool per waypoint: True at a mission's targets (the planner's target_flags).
-    target_flags: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, bool))
+    # One bool per waypoint: True at a mission's targets (the planner's target_flags);
+    # None when not known (a result built by hand: readers fall back to map.targets).
+    target_flags: np.ndarray | None = None
 
 
 def signed_clearance(spec: MapSpec, xy: np.ndarray, radius: float) -> np.ndarray:

@@ -25,12 +25,13 @@ def test_the_targets_map_is_table_i_with_six_reachable_targets():
 
 
 def test_planner_order_is_a_scenario_field():
-    scenario, _ = load_scenario(None, "{planner: {order: exact, tour: {ants: 4}}}")
+    land = ROOT / "scenarios" / "paper-multitarget-land.yaml"
+    scenario, _ = load_scenario(land, "{planner: {order: exact, tour: {ants: 4}}}")
     assert scenario.planner.order == "exact" and scenario.planner.tour.ants == 4
     with pytest.raises(ScenarioError, match="planner.order: unknown order solver 'greedy'"):
-        load_scenario(None, "{planner: {order: greedy}}")
+        load_scenario(land, "{planner: {order: greedy}}")
     with pytest.raises(ScenarioError, match="planner.tour.ants"):
-        load_scenario(None, "{planner: {tour: {ants: 0}}}")
+        load_scenario(land, "{planner: {tour: {ants: 0}}}")
 
 
 def test_map_targets_override_the_file():
