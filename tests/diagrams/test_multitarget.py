@@ -44,3 +44,15 @@ def test_map_targets_override_the_file():
     scenario, _ = load_scenario(None, "{map: {bounds: [0, 0, 1, 1], start: [0.1, 0.1], "
                                       "goal: [0.9, 0.9], targets: [[0.5, 0.5], [0.2, 0.8]]}}")
     assert len(resolve_map(scenario.map, ROOT).targets) == 2
+
+
+def test_the_order_sweep_varies_planner_order():
+    from diagrams.ablation import load_sweep
+
+    sweep = load_sweep(ROOT / "sweeps" / "multitarget-orders.yaml")
+    runs = sweep.runs()
+    assert len(runs) == 5 * 5
+    orders = {r["overrides"]["planner"]["order"] for r in runs}
+    assert orders == {"given", "nearest", "aco", "improved-aco", "exact"}
+    scenario, _ = load_scenario(sweep.base, "{planner: {order: exact}}")
+    assert scenario.planner.order == "exact"
