@@ -36,10 +36,10 @@ from planning.maps import MapSpec
 from systems.guidance import cross_track_distance
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "psi", "u", "v", "r", "x_meas", "y_meas", "psi_meas",
-                      "valid", "jet_1", "jet_2", "jet_3", "jet_4")
-#: Units of TRAJECTORY_COLUMNS ("1": 0/1 flag).
+                      "valid", "jet_1", "jet_2", "jet_3", "jet_4", "mode")
+#: Units of TRAJECTORY_COLUMNS ("1": 0/1 flag; mode: 0 land, 1 water).
 TRAJECTORY_UNITS = ("s", "m", "m", "rad", "m_per_s", "m_per_s", "rad_per_s", "m", "m", "rad",
-                    "1", "N", "N", "N", "N")
+                    "1", "N", "N", "N", "N", "1")
 #: The header of trajectory.csv: each column name with its unit ("valid" has none).
 CSV_COLUMNS = tuple(name if unit == "1" else f"{name}_{unit}"
                     for name, unit in zip(TRAJECTORY_COLUMNS, TRAJECTORY_UNITS))
@@ -127,6 +127,8 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
     for name in ("measured_pose", "measurement_valid"):
         builder.Connect(sensor.GetOutputPort(name), controller.GetInputPort(name))
     builder.Connect(controller.GetOutputPort("jet_thrusts"), plant.GetInputPort("jet_thrusts"))
+    if plant.HasOutputPort("mode") and controller.HasInputPort("mode"):
+        builder.Connect(plant.GetOutputPort("mode"), controller.GetInputPort("mode"))
 
     # 5. Loggers, all at the same period so their samples line up.
     loggers = {}
@@ -134,7 +136,9 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
                        ("measured_pose", sensor.GetOutputPort("measured_pose")),
                        ("measurement_valid", sensor.GetOutputPort("measurement_valid")),
                        ("jet_thrusts", controller.GetOutputPort("jet_thrusts")),
-                       ("status", controller.GetOutputPort("status"))):
+                       ("status", controller.GetOutputPort("status")),
+                       *((("mode", plant.GetOutputPort("mode")),)
+                         if plant.HasOutputPort("mode") else ())):
         logger = LogVectorOutput(port, builder, s.log_period)
         logger.set_name(f"{name}_log")
         loggers[name] = logger
@@ -198,6 +202,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
     simulator = Simulator(diagram)
     ApplySimulatorConfig(s.simulator_config, simulator)
     context = simulator.get_mutable_context()
+    if s.simulator_config.use_error_control:  # witness functions isolate to this accuracy
+        context.SetAccuracy(s.simulator_config.accuracy)
     diagram.SetRandomContext(context, RandomGenerator(s.random_seed))
 
     # Plan (the planner's initialisation event), then face the first waypoint.
@@ -241,7 +247,9 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
     valid = logs["measurement_valid"].data()[:, :n].T
     thrusts = logs["jet_thrusts"].data()[:, :n].T
     status = logs["status"].data()[:, :n].T
-    trajectory = np.column_stack([t, state, measured, valid, thrusts])
+    mode = (logs["mode"].data()[0, :n] if "mode" in logs
+            else np.full(n, np.nan))  # 0 land, 1 water; NaN for a plant without a mode port
+    trajectory = np.column_stack([t, state, measured, valid, thrusts, mode])
     # Before the first delivered sample there is no measurement: NaN, not the sensor's zeros.
     first_valid = np.flatnonzero(valid[:, 0] > 0.5)
     trajectory[:first_valid[0] if len(first_valid) else len(t), 7:10] = np.nan
@@ -307,6 +315,9 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
         "max_cross_track_error_m": float(np.max(cross_track)),
         "jet_saturation_fraction": float(np.mean(saturated)) if saturated.size else 0.0,
         "tracking_lost_s": lost_longest,
+        "planned_travel_time_s": float(getattr(plan_result, "travel_time_s", math.nan)),
+        "planned_crossings": int(getattr(plan_result, "crossings", 0)),
+        **_terrain_summary(t, mode, plant, plant.GetMyContextFromRoot(context), time_to_goal),
         "sim_time_s": float(sim_time),
         "wall_time_s": float(wall),
         "real_time_factor": float(sim_time / wall) if wall > 0 else math.inf,
@@ -323,6 +334,25 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
     }
     return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec, s,
                             flags)
+
+
+def _terrain_summary(t: np.ndarray, mode: np.ndarray, plant, plant_context,
+                     time_to_goal: float | None) -> dict[str, Any]:
+    """Crossings and the time spent on land and in water (until the goal, or the end) [s]."""
+    end = time_to_goal if time_to_goal is not None else (float(t[-1]) if len(t) else 0.0)
+    if callable(getattr(plant, "crossings", None)):
+        crossings = plant.crossings(plant_context)
+    else:
+        known = mode[np.isfinite(mode)]
+        crossings = int(np.count_nonzero(np.diff(known))) if len(known) else 0
+    if len(t) < 2 or not np.all(np.isfinite(mode)):
+        return {"crossings": crossings, "time_on_land_s": None, "time_in_water_s": None}
+    # Each log sample's mode holds until the next sample.
+    dt = np.diff(np.minimum(np.append(t, end), end))
+    wet = mode > 0.5
+    return {"crossings": int(crossings),
+            "time_on_land_s": float(np.sum(dt[~wet])),
+            "time_in_water_s": float(np.sum(dt[wet]))}
 
 
 def tracking_gaps(valid: np.ndarray, period: float) -> tuple[float, float]:

@@ -59,6 +59,7 @@ class AmphibiousPlant(PlanarPlant):
         input_ports:
         - jet_thrusts
         - current (optional)
+        - current_acceleration (optional)
         output_ports:
         - state
         - pose
@@ -168,7 +169,10 @@ class AmphibiousPlant(PlanarPlant):
         if mode == WATER and not crossing:
             current = (self._current_port.Eval(context) if self._current_port.HasValue(context)
                        else None)
-            eta_dot, nu_dot = derivatives(self._sphere, x[:3], x[3:6], self._B @ thrust, current)
+            port = self._current_acceleration_port
+            acceleration = port.Eval(context) if port.HasValue(context) else None
+            eta_dot, nu_dot = derivatives(self._sphere, x[:3], x[3:6], self._B @ thrust, current,
+                                          acceleration)
             out[:3] = eta_dot
             out[3:6] = nu_dot
         else:
