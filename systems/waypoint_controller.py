@@ -217,6 +217,7 @@ class WaypointController(LeafSystem):
         mission = context.get_discrete_state(self._mission_index).get_value().copy()
 
         holding = estimate[7] > p.max_dead_reckoning  # before this sample
+        since = estimate[7] + p.period  # time since the last valid sample [s]
         estimate[7] = 0.0 if valid else estimate[7] + p.period
         if estimate[6] < 0.5 or (holding and valid):  # (re)start from the measurement
             if valid:
@@ -225,7 +226,8 @@ class WaypointController(LeafSystem):
                 estimate[6] = 1.0
         else:
             pose, rate = alpha_beta_update(estimate[:3], estimate[3:6], measured, valid,
-                                           p.period, p.estimator_alpha, p.estimator_beta)
+                                           p.period, p.estimator_alpha, p.estimator_beta,
+                                           since)
             estimate[:3], estimate[3:6] = pose, rate
 
         thrusts = np.zeros(4)
@@ -261,7 +263,9 @@ class WaypointController(LeafSystem):
                     tx, ty = path[index]
                     gap = math.hypot(tx - x, ty - y)
                     stops = p.dwell_time > 0
-                    if gap <= p.target_tolerance and (not stops or speed <= p.stop_speed):
+                    # Reached only on a fresh sample, as the goal, not on dead reckoning.
+                    if valid and gap <= p.target_tolerance and (not stops
+                                                                or speed <= p.stop_speed):
                         count += 1  # target reached
                         if stops:
                             dwell, course, u_d = 0.0, 0.0, 0.0
@@ -274,7 +278,8 @@ class WaypointController(LeafSystem):
                 last = len(path) - 1
                 done = count >= len(targets)  # every target reached: the goal is next
                 upcoming = None if done else targets[count]
-                if done and distance <= p.goal_tolerance and speed <= p.stop_speed:
+                # Reached only on a fresh sample, not on a dead-reckoned estimate.
+                if done and valid and distance <= p.goal_tolerance and speed <= p.stop_speed:
                     reached = 1.0
                 elif done and distance <= p.goal_tolerance:
                     course, u_d = 0.0, 0.0  # brake to rest
