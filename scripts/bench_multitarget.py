@@ -59,7 +59,7 @@ def ratio_figure(results):
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="bench_multitarget.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="bench_multitarget.py", description=__doc__)
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--quick", action="store_true", help="a small run (for tests)")
     parser.add_argument("--maps", type=positive_int, help="random maps (default 50; quick 6)")

@@ -16,6 +16,7 @@ WRITES = {
     "bench_ablation": ["bench_ablation.json"],
     "bench_aco": ["bench_aco.json"],
     "bench_amphibious": ["results.json", "results.md"],
+    "bench_multitarget": ["results.json", "results.md", "ratios.png"],
     "bench_replay": ["bench_replay.json"],
     "bench_planning": ["results.json", "results.md", "ratios.png", "scaling.png"],
     "bench_simulation": ["bench_simulation.json"],
