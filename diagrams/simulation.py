@@ -121,6 +121,9 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
     # 4. The controller closes the loop.
     controller = add_slot("controller", s.controller)
     builder.Connect(planner.GetOutputPort("waypoints"), controller.GetInputPort("waypoints"))
+    if planner.HasOutputPort("target_flags") and controller.HasInputPort("target_flags"):
+        builder.Connect(planner.GetOutputPort("target_flags"),
+                        controller.GetInputPort("target_flags"))
     for name in ("measured_pose", "measurement_valid"):
         builder.Connect(sensor.GetOutputPort(name), controller.GetInputPort(name))
     builder.Connect(controller.GetOutputPort("jet_thrusts"), plant.GetInputPort("jet_thrusts"))
@@ -139,6 +142,11 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
         logger = LogVectorOutput(port, builder, s.log_period)
         logger.set_name(f"{name}_log")
         loggers[name] = logger
+    if controller.HasOutputPort("mission_status"):  # targets reached, dwell
+        logger = LogVectorOutput(controller.GetOutputPort("mission_status"), builder,
+                                 s.log_period)
+        logger.set_name("mission_status_log")
+        loggers["mission_status"] = logger
 
     if meshcat is not None:  # 6. The live view, only when asked for.
         from diagrams.replay import live_view
@@ -163,6 +171,9 @@ class SimulationResult:
     graphviz: str
     map: MapSpec
     scenario: Scenario | None = None  # the scenario that was run
+    # One bool per waypoint: True at a mission's targets (the planner's target_flags);
+    # None when not known (a result built by hand: readers fall back to map.targets).
+    target_flags: np.ndarray | None = None
 
 
 def signed_clearance(spec: MapSpec, xy: np.ndarray, radius: float) -> np.ndarray:
@@ -247,6 +258,20 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
     xy = state[:, :2]
     final_xy = plant.GetOutputPort("state").Eval(plant.GetMyContextFromRoot(context))[:2]
     reached = bool(status_port.Eval(controller_context)[1] > 0.5)
+    # A mission's targets, from the planner's flags and the controller's count.
+    target_waypoints = list(getattr(plan_result, "target_waypoints", None) or [])
+    flags = np.zeros(len(waypoints), dtype=bool)
+    flags[target_waypoints] = True
+    arrivals: list[float | None] = [None] * len(target_waypoints)
+    targets_reached = 0
+    if "mission_status" in logs:
+        counts = logs["mission_status"].data()[0, :n]
+        for k in range(len(target_waypoints)):
+            rows = np.nonzero(counts >= k + 1)[0]
+            arrivals[k] = float(t[rows[0]]) if len(rows) else None
+        targets_reached = int(controller.GetOutputPort("mission_status").Eval(
+            controller_context)[0])
+    reached = reached and targets_reached == len(target_waypoints)
     reached_rows = np.nonzero(status[:, 1] > 0.5)[0]
     time_to_goal = (float(t[reached_rows[0]]) if len(reached_rows) else sim_time) if reached \
         else None
@@ -276,6 +301,9 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
         "scenario": s.name,
         "reached_goal": reached,
         "not_reached_reason": reason,
+        "targets_reached": targets_reached,
+        "target_arrival_times_s": arrivals,
+        "mission_order": list(getattr(plan_result, "order", None) or []),
         "time_to_goal_s": time_to_goal,
         "final_position_error_m": float(np.hypot(*(final_xy - np.asarray(spec.goal)))),
         "min_clearance_m": float(np.min(clearance)),
@@ -304,7 +332,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
                          if callable(getattr(planner, "seed", None)) else None),
         "dropout_fraction": float(1.0 - np.mean(valid)) if len(valid) else 0.0,
     }
-    return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec, s)
+    return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec, s,
+                            flags)
 
 
 def _terrain_summary(t: np.ndarray, mode: np.ndarray, plant, plant_context,
@@ -343,6 +372,9 @@ def summary_line(summary: dict[str, Any]) -> str:
     if summary["collided"]:
         outcome += ", COLLIDED"
     ttg = summary["time_to_goal_s"]
+    if summary.get("target_arrival_times_s"):
+        outcome += (f" after {summary['targets_reached']} of "
+                    f"{len(summary['target_arrival_times_s'])} targets")
     return (f"{summary['scenario'] or 'scenario'}: {outcome}"
             f"{f' in {ttg:.1f} s' if ttg is not None else ''}; "
             f"planned {summary['planned_length_m']:.3f} m, travelled "
@@ -414,7 +446,8 @@ def write_outputs(result: SimulationResult, out: Path) -> list[Path]:
     title = summary_title(summary)
     paths.append(save_figure(trajectory_figure(
         result.map, result.waypoints, result.trajectory, title, note=summary_box(summary),
-        sensor=summary["sensor"], occlusion_zones=zones, planning_space=space, hull_radius=hull),
+        sensor=summary["sensor"], occlusion_zones=zones, planning_space=space, hull_radius=hull,
+        order=summary.get("mission_order")),
         out / "trajectory.png"))
     cross_track = cross_track_distance(result.waypoints, result.trajectory[:, 1:3])
     paths.append(save_figure(timeseries_figure(result.trajectory, cross_track, title),

@@ -22,9 +22,12 @@ Pipeline of :func:`plan_mission`:
    index of each target's waypoint, from which the per-waypoint target flags of
    the Drake planner system, the controller's dwell logic and the summary follow.
 
-Leg cost: the path's length [m] (:func:`leg_cost`). This is the seam for a
-travel-time cost model: a leg planner that minimises another cost passes it as
-``cost`` and the matrix, the order and the report follow it.
+Leg cost: the cost model of :mod:`planning.cost`. On a map without water it is
+the path's length [m] (:func:`leg_cost`; travel time is a constant multiple of
+it, so the order is the same); on a map with water each leg is planned for
+travel time (the terrain-refined graph and the colonies' time cost, as
+:func:`planning.planners.plan` does; ``visibility`` legs stay shortest-distance)
+and its cost is its travel time [s], so the order minimises the mission's time.
 
 Seeds: leg (i, j) of the ant colonies is seeded with ``[seed, i, j]`` (a numpy
 ``SeedSequence``), the order colony with ``[seed, n + 2]``; with no targets the
@@ -36,7 +39,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
@@ -48,6 +51,9 @@ from planning.maklink import MaklinkGraph, build_maklink_graph
 from planning.maps import ConfigurationSpace, MapSpec, build_configuration_space
 from planning.tour import TourParameters, TourResult, solve_order
 from planning.visibility import visibility_nodes
+
+if TYPE_CHECKING:
+    from planning.cost import TravelCost
 
 _GRAZE = 1e-9  # [m], as in planning.visibility
 _SAME_POINT = 1e-12  # [m]: mission points closer than this are one node
@@ -170,10 +176,12 @@ class LegPlanner:
         aco_options: overrides of the ant colony parameters (ant colonies), or a
             registered planner's own options.
         points: the mission points, for the shared visibility graph.
+        cost: the travel-time cost model on a map with water (None or uniform: length).
     """
 
     def __init__(self, cspace: ConfigurationSpace, planner: str,
-                 aco_options: dict[str, Any] | None, points: np.ndarray):
+                 aco_options: dict[str, Any] | None, points: np.ndarray,
+                 cost: "TravelCost | None" = None):
         from planning import planners  # the planner names and registry live there
 
         if planner not in planners.planner_names():
@@ -183,6 +191,7 @@ class LegPlanner:
         self.cspace = cspace
         self._options = dict(aco_options or {})
         self._graph: MaklinkGraph | None = None
+        self.travel = cost if cost is not None and not cost.uniform else None
         if planner == "visibility":
             self._visibility(points)
             return
@@ -224,6 +233,10 @@ class LegPlanner:
                                 self._vis_offset + destination)
             return self._vis_nodes[order].copy(), []
         graph = graph_with_endpoints(self._graph, a, b)
+        if self.travel is not None:
+            from planning.terrain import build_terrain_graph
+
+            graph = build_terrain_graph(graph, self.travel)
         if self.planner in planners.MAKLINK_PLANNERS:
             route, _ = planners.dijkstra_route(graph)
             if self.planner == "dijkstra":
@@ -238,7 +251,8 @@ class LegPlanner:
                 from planning.aco import optimise_route
 
                 path = optimise_route(graph, route, self._parameters,
-                                      improved=(self.planner == "improved-aco"), seed=seed).path
+                                      improved=(self.planner == "improved-aco"), seed=seed,
+                                      cost=self.travel).path
             return np.asarray(path, dtype=float), [k + 1 for k in route]
         path, _, route = planners._REGISTERED[self.planner](graph, dict(self._options))
         return np.asarray(path, dtype=float), [k + 1 for k in route]
@@ -267,7 +281,7 @@ def check_reachable(cspace: ConfigurationSpace) -> None:
 def leg_matrix(spec: MapSpec, planner: str, *, seed: int = 0,
                aco_options: dict[str, Any] | None = None,
                cspace: ConfigurationSpace | None = None,
-               cost: Callable[[np.ndarray], float] = leg_cost) -> tuple[LegMatrix, LegPlanner]:
+               cost: "TravelCost | None" = None) -> tuple[LegMatrix, LegPlanner]:
     """Plan every leg among S, the targets and T once.
 
     Args:
@@ -276,7 +290,8 @@ def leg_matrix(spec: MapSpec, planner: str, *, seed: int = 0,
         seed: the mission seed (see the module docstring for each leg's seed).
         aco_options: ant colony overrides for the legs.
         cspace: the configuration space, if already built.
-        cost: the leg cost model (default: length [m]).
+        cost: the cost model (:class:`planning.cost.TravelCost`); None or a map without
+            water: the leg cost is the length [m], else the travel time [s].
 
     Raises:
         PlanningError: for a bad planner or options; NoPathError for an unreachable point.
@@ -286,7 +301,8 @@ def leg_matrix(spec: MapSpec, planner: str, *, seed: int = 0,
     check_reachable(cspace)
     n = len(spec.targets)
     points = np.array([spec.start, *spec.targets, spec.goal], dtype=float).reshape(-1, 2)
-    legs_planner = LegPlanner(cspace, planner, aco_options, points)
+    legs_planner = LegPlanner(cspace, planner, aco_options, points, cost)
+    travel = legs_planner.travel
     size = n + 2
     matrix = np.full((size, size), np.inf)
     np.fill_diagonal(matrix, 0.0)
@@ -313,7 +329,9 @@ def leg_matrix(spec: MapSpec, planner: str, *, seed: int = 0,
                 path, route = legs_planner.plan(i, j, a, b, leg_seed)
                 path = np.asarray(path, dtype=float).copy()
                 path[0], path[-1] = a, b
-                leg = Leg(i, j, path, leg_cost(path), float(cost(path)), route)
+                length = leg_cost(path)
+                leg = Leg(i, j, path, length,
+                          length if travel is None else float(travel.path_cost(path)), route)
                 planned += 1
                 by_points[key] = leg
             legs[(i, j)] = leg
@@ -370,7 +388,7 @@ def join_legs(legs: list[Leg]) -> tuple[np.ndarray, list[int]]:
 def plan_mission(spec: MapSpec, planner: str, *, order: str = "improved-aco", seed: int = 0,
                  aco_options: dict[str, Any] | None = None,
                  tour_options: dict[str, Any] | None = None,
-                 cost: Callable[[np.ndarray], float] = leg_cost) -> Mission:
+                 cost: "TravelCost | None" = None) -> Mission:
     """Plan a mission: the leg matrix, the order of the targets, the joined path.
 
     Args:
@@ -380,7 +398,7 @@ def plan_mission(spec: MapSpec, planner: str, *, order: str = "improved-aco", se
         seed: seeds the leg colonies and the order colony.
         aco_options: ant colony overrides for the legs.
         tour_options: overrides of :class:`planning.tour.TourParameters`.
-        cost: the leg cost model (default: length [m]).
+        cost: the cost model (see :func:`leg_matrix`).
 
     Raises:
         PlanningError: for bad input (naming the field), NoPathError when a target

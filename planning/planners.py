@@ -214,9 +214,9 @@ def plan(
     if cost is None:
         cost = TravelCost.for_map(spec)
     if spec.targets or order is not None:
-        # The legs are planned by length for now; the travel time is reported.
         result = plan_mission_result(spec, planner, order=order or "improved-aco", seed=seed,
-                                     aco_options=aco_options, tour_options=tour_options)
+                                     aco_options=aco_options, tour_options=tour_options,
+                                     cost=cost)
     else:
         result = _plan(spec, planner, seed, aco_options, cost, t0)
     result.travel_time_s = float(cost.path_time(result.path))
@@ -308,13 +308,14 @@ def _plan(spec, planner, seed, aco_options, cost: TravelCost, t0: float) -> Plan
 
 def plan_mission_result(spec: MapSpec, planner: str, *, order: str, seed: int = 0,
                         aco_options: dict[str, Any] | None = None,
-                        tour_options: dict[str, Any] | None = None) -> PlanResult:
+                        tour_options: dict[str, Any] | None = None,
+                        cost: TravelCost | None = None) -> PlanResult:
     """A mission (:func:`planning.mission.plan_mission`) as a :class:`PlanResult`."""
     from planning.mission import plan_mission
 
     options = aco_options if planner not in ("dijkstra", "visibility") else None
     mission = plan_mission(spec, planner, order=order, seed=seed, aco_options=options,
-                           tour_options=tour_options)
+                           tour_options=tour_options, cost=cost)
     route = [k for leg in mission.legs for k in leg.route]
     return PlanResult(
         planner,
