@@ -245,7 +245,8 @@ class LegPlanner:
                 from planning.local_search import optimise_with_local_search
 
                 polished = optimise_with_local_search(
-                    graph, self._parameters, improved=(self.planner == "improved-aco"), seed=seed)
+                    graph, self._parameters, improved=(self.planner == "improved-aco"), seed=seed,
+                    cost=self.travel)
                 return np.asarray(polished.path, dtype=float), [k + 1 for k in polished.route]
             else:
                 from planning.aco import optimise_route
