@@ -75,3 +75,9 @@ def test_huge_integer_and_deep_nesting_exit_2(tmp_path):
     path.write_text("bounds: [0, 0, 2, 2]\nobstacles: []\nstart: " + "[" * 5000 + "]" * 5000
                     + "\ngoal: [1, 1]\n")
     one_line(run(path, "--planner", "visibility"), "nested deeper than 16 levels")
+
+
+def test_negative_seed_names_the_field():
+    # Tester of issue 9: --seed -1 printed numpy's "expected non-negative integer",
+    # which names no field.
+    one_line(run(TEXTBOOK, "--planner", "aco", "--seed", "-1"), "--seed: must be >= 0")
