@@ -53,11 +53,11 @@ from diagrams.errors import ScenarioError
 from planning.maps import MapSpec
 from planning.planners import planner_names
 from systems.ideal_sensor import IdealSensor
-from systems.land_plant import LandPlant
 from systems.ndi_sensor import NdiSensor
 from systems.planner_system import PlannerSystem
+from systems.symbolic_land_plant import SymbolicLandPlant
+from systems.symbolic_water_plant import SymbolicWaterPlant
 from systems.water_current import WaterCurrent
-from systems.water_plant import WaterPlant
 from systems.waypoint_controller import WaypointController
 
 #: A factory: (the scenario's section of the slot, the build context) -> a Drake system.
@@ -258,11 +258,13 @@ def _planner_system(section, build: BuildContext):
 
 
 def _water_plant(section, build: BuildContext):
-    return WaterPlant(section.sphere, section.jets, build.start_pose)
+    # The symbolic twin of WaterPlant (same equations, evaluated in C++; tested against it).
+    return SymbolicWaterPlant(section.sphere, section.jets, build.start_pose)
 
 
 def _land_plant(section, build: BuildContext):
-    return LandPlant(section.sphere, section.jets, section.land, build.start_pose)
+    # The symbolic twin of LandPlant (same equations, evaluated in C++; tested against it).
+    return SymbolicLandPlant(section.sphere, section.jets, section.land, build.start_pose)
 
 
 def _ndi_sensor(section, build: BuildContext):

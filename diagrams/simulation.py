@@ -25,7 +25,12 @@ import shapely
 from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
-from pydrake.systems.primitives import LogVectorOutput, RandomSource
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    LogVectorOutput,
+    Multiplexer,
+    RandomSource,
+)
 from shapely.geometry import Polygon, box
 
 from diagrams import registry
@@ -40,13 +45,51 @@ TRAJECTORY_COLUMNS = ("t", "x", "y", "psi", "u", "v", "r", "x_meas", "y_meas", "
 
 @dataclasses.dataclass
 class SimulationDiagram:
-    """A built diagram with handles on its subsystems and loggers."""
+    """A built diagram with handles on its subsystems and its logger.
+
+    ``logger`` records every signal at ``log_period``; ``log_layout`` names the rows
+    of its data: state, measured_pose, measurement_valid, jet_thrusts, status.
+    """
 
     diagram: Diagram
     scenario: Scenario
     map: MapSpec  # the map of the scenario (clearance is judged on it)
     systems: dict[str, Any]
-    loggers: dict[str, Any]
+    logger: Any
+    log_layout: dict[str, slice]
+
+    @property
+    def loggers(self) -> dict[str, "SignalLogger"]:
+        """One log per signal (``loggers["state"].FindLog(context)``), views of ``logger``."""
+        return {name: SignalLogger(self.logger, rows) for name, rows in self.log_layout.items()}
+
+
+@dataclasses.dataclass
+class SignalLogger:
+    """One signal's rows of the diagram's logger, with a VectorLogSink's read methods."""
+
+    logger: Any
+    rows: slice
+
+    def FindLog(self, context) -> "SignalLog":  # noqa: N802 (Drake's name)
+        return SignalLog(self.logger.FindLog(context), self.rows)
+
+
+@dataclasses.dataclass
+class SignalLog:
+    """A VectorLog's rows of one signal: ``sample_times()``, ``data()``, ``num_samples()``."""
+
+    log: Any
+    rows: slice
+
+    def sample_times(self) -> np.ndarray:
+        return self.log.sample_times()
+
+    def data(self) -> np.ndarray:
+        return self.log.data()[self.rows]
+
+    def num_samples(self) -> int:
+        return self.log.num_samples()
 
 
 def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> SimulationDiagram:
@@ -96,6 +139,11 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
             raise ScenarioError(f"current.kind {s.current.kind!r}: plant.kind "
                                 f"{s.plant.kind!r} has no current input port")
         builder.Connect(current.GetOutputPort("velocity"), plant.GetInputPort("current"))
+    elif plant.HasInputPort("current"):
+        # Still water. A symbolic plant cannot leave the port unconnected; the Python
+        # plants compute the same with a zero current.
+        still = add("still_water", ConstantVectorSource(np.zeros(2)))
+        builder.Connect(still.get_output_port(0), plant.GetInputPort("current"))
 
     # 3. The sensor measures the plant.
     sensor = add_slot("sensor", s.sensor)
@@ -108,20 +156,24 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None) -> S
         builder.Connect(sensor.GetOutputPort(name), controller.GetInputPort(name))
     builder.Connect(controller.GetOutputPort("jet_thrusts"), plant.GetInputPort("jet_thrusts"))
 
-    # 5. Loggers, all at the same period so their samples line up.
-    loggers = {}
-    for name, port in (("state", plant.GetOutputPort("state")),
-                       ("measured_pose", sensor.GetOutputPort("measured_pose")),
-                       ("measurement_valid", sensor.GetOutputPort("measurement_valid")),
-                       ("jet_thrusts", controller.GetOutputPort("jet_thrusts")),
-                       ("status", controller.GetOutputPort("status"))):
-        logger = LogVectorOutput(port, builder, s.log_period)
-        logger.set_name(f"{name}_log")
-        loggers[name] = logger
+    # 5. One logger of every signal through a Mux: one logging event per sample, not five.
+    signals = (("state", plant.GetOutputPort("state")),
+               ("measured_pose", sensor.GetOutputPort("measured_pose")),
+               ("measurement_valid", sensor.GetOutputPort("measurement_valid")),
+               ("jet_thrusts", controller.GetOutputPort("jet_thrusts")),
+               ("status", controller.GetOutputPort("status")))
+    mux = add("log_signals", Multiplexer([port.size() for _, port in signals]))
+    layout, start = {}, 0
+    for k, (name, port) in enumerate(signals):
+        builder.Connect(port, mux.get_input_port(k))
+        layout[name] = slice(start, start + port.size())
+        start += port.size()
+    logger = LogVectorOutput(mux.get_output_port(0), builder, s.log_period)
+    logger.set_name("log")
 
     diagram = builder.Build()
     diagram.set_name("amphisphere")
-    return SimulationDiagram(diagram, s, spec, systems, loggers)
+    return SimulationDiagram(diagram, s, spec, systems, logger, layout)
 
 
 @dataclasses.dataclass
@@ -173,11 +225,11 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
         heading = math.atan2(d[1], d[0])
     plant.set_pose(plant.GetMyMutableContextFromRoot(context),
                    (waypoints[0][0], waypoints[0][1], heading))
-    for logger in built.loggers.values():  # restart the logs from the pose just set
-        logger.FindMutableLog(context).Clear()
+    built.logger.FindMutableLog(context).Clear()  # restart the log from the pose just set
     diagram.ForcedPublish(context)
 
-    # Stop once the controller reports the goal reached.
+    # Stop once the controller reports the goal reached. Our controller's own event
+    # stops the simulator (STOPS_AT_GOAL); another kind is watched by a monitor every step.
     controller_context = controller.GetMyContextFromRoot(context)
     status_port = controller.GetOutputPort("status")
 
@@ -186,20 +238,19 @@ def run(*, scenario: Scenario, base_dir: Path | None = None) -> SimulationResult
             return EventStatus.ReachedTermination(diagram, "goal reached")
         return EventStatus.DidNothing()
 
-    simulator.set_monitor(monitor)
+    if not getattr(controller, "STOPS_AT_GOAL", False):
+        simulator.set_monitor(monitor)
     t1 = time.perf_counter()
     simulator.AdvanceTo(s.simulation_duration)
     wall = time.perf_counter() - t1
     sim_time = context.get_time()
 
-    logs = {k: logger.FindLog(context) for k, logger in built.loggers.items()}
-    n = min(log.sample_times().size for log in logs.values())
-    t = logs["state"].sample_times()[:n]
-    state = logs["state"].data()[:, :n].T
-    measured = logs["measured_pose"].data()[:, :n].T
-    valid = logs["measurement_valid"].data()[:, :n].T
-    thrusts = logs["jet_thrusts"].data()[:, :n].T
-    status = logs["status"].data()[:, :n].T
+    log = built.logger.FindLog(context)
+    t = log.sample_times()
+    data, layout = log.data(), built.log_layout
+    state, measured, valid, thrusts, status = (
+        data[layout[k]].T for k in ("state", "measured_pose", "measurement_valid", "jet_thrusts",
+                                    "status"))
     trajectory = np.column_stack([t, state, measured, valid, thrusts])
 
     spec = built.map

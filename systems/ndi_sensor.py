@@ -102,8 +102,15 @@ def delivered_sample(buffer: np.ndarray, time: float, latency: float,
 class NdiSensor(LeafSystem):
     """Sampled, noisy, delayed pose measurement with dropouts.
 
-    Discrete state: a buffer of the last K samples, rows [t, x, y, psi, valid],
-    and the last valid measurement (3). Outputs depend on the state and time only.
+    Discrete state (one vector): a buffer of the last K samples, rows
+    [t, x, y, psi, valid] oldest first, then the last valid measurement (3).
+    Outputs depend on the state and time only.
+
+    The event and the outputs are written in scalar Python over plain lists (the
+    simulator calls them 60 and 50 times a simulated second); they compute what
+    the pure functions :func:`noisy_pose`, :func:`sample_valid` and
+    :func:`delivered_sample` define, and ``tests/systems/test_ndi_sensor.py``
+    checks one against the other.
 
     .. pydrake_system::
         name: NdiSensor
@@ -124,6 +131,9 @@ class NdiSensor(LeafSystem):
         self._p = parameters
         self._zones = [Polygon(z) for z in parameters.occlusion_zones]
         self._k = parameters.buffer_length()
+        self._sigma_xy = parameters.position_rms / math.sqrt(2.0)
+        self._sigma_psi = math.radians(parameters.heading_rms_deg)
+        self._latency = parameters.latency
         self._state_port = self.DeclareVectorInputPort("state", 6)
         self._noise_port = self.DeclareVectorInputPort(
             "noise", 3, random_type=RandomDistribution.kGaussian)
@@ -131,8 +141,9 @@ class NdiSensor(LeafSystem):
             "dropout_draw", 1, random_type=RandomDistribution.kUniform)
         empty = np.zeros((self._k, 5))
         empty[:, 0] = _NEVER
-        self._buffer_index = self.DeclareDiscreteState(BasicVector(empty.ravel()))
-        self._last_index = self.DeclareDiscreteState(3)
+        self._buffer_size = 5 * self._k
+        self._index = self.DeclareDiscreteState(BasicVector(np.concatenate([empty.ravel(),
+                                                                            np.zeros(3)])))
         self.DeclarePeriodicDiscreteUpdateEvent(parameters.period, 0.0, self._sample)
         tickets = {self.xd_ticket(), self.time_ticket()}
         self._pose_port = self.DeclareVectorOutputPort(
@@ -155,33 +166,50 @@ class NdiSensor(LeafSystem):
     def get_measurement_valid_output_port(self):
         return self._valid_port
 
-    def _buffer(self, context) -> np.ndarray:
-        return context.get_discrete_state(self._buffer_index).get_value().reshape(self._k, 5)
+    def _values(self, context) -> list[float]:
+        return context.get_discrete_state(self._index).get_value().tolist()
 
     def _sample(self, context, discrete_state) -> None:
         now = context.get_time()
-        state = self._state_port.Eval(context)
-        pose = noisy_pose(self._p, state, self._noise_port.Eval(context))
-        valid = sample_valid(self._p, self._zones, state,
-                             float(self._dropout_port.Eval(context)[0]))
-        flat = context.get_discrete_state(self._buffer_index).get_value()
+        x, y, psi = self._state_port.Eval(context).tolist()[:3]
+        nx, ny, npsi = self._noise_port.Eval(context).tolist()
+        uniform = self._dropout_port.Eval(context)[0]
+        if uniform < self._p.dropout_probability:
+            valid = 0.0
+        elif self._zones:
+            valid = 1.0 if sample_valid(self._p, self._zones, (x, y), uniform) else 0.0
+        else:
+            valid = 1.0
+        values = self._values(context)
+        size = self._buffer_size
         # Remember the newest delivered valid sample before the oldest row leaves.
-        out = delivered_sample(flat.reshape(self._k, 5), now, self._p.latency, valid_only=True)
-        if out is not None:
-            discrete_state.get_mutable_vector(self._last_index).SetFromVector(out[1:4])
-        new = np.empty_like(flat)
-        new[:-5] = flat[5:]
-        new[-5:] = (now, pose[0], pose[1], pose[2], 1.0 if valid else 0.0)
-        discrete_state.get_mutable_vector(self._buffer_index).SetFromVector(new)
+        # (t + latency <= now + 1e-9: the test of delivered_sample)
+        latency, limit = self._latency, now + 1e-9
+        last = values[size:]
+        for row in range(size - 5, -1, -5):
+            if values[row] + latency <= limit and values[row + 4] > 0.5:
+                last = values[row + 1:row + 4]
+                break
+        values = values[5:size]
+        values += (now, x + self._sigma_xy * nx, y + self._sigma_xy * ny,
+                   psi + self._sigma_psi * npsi, valid)
+        values += last
+        discrete_state.get_mutable_vector(self._index).SetFromVector(values)
 
     def _calc_pose(self, context, output) -> None:
-        row = delivered_sample(self._buffer(context), context.get_time(), self._p.latency,
-                               valid_only=True)
-        if row is not None:
-            output.SetFromVector(row[1:4])
-        else:
-            output.SetFromVector(context.get_discrete_state(self._last_index).get_value())
+        values = self._values(context)
+        latency, limit = self._latency, context.get_time() + 1e-9
+        for row in range(self._buffer_size - 5, -1, -5):
+            if values[row] + latency <= limit and values[row + 4] > 0.5:
+                output.SetFromVector(values[row + 1:row + 4])
+                return
+        output.SetFromVector(values[self._buffer_size:])
 
     def _calc_valid(self, context, output) -> None:
-        row = delivered_sample(self._buffer(context), context.get_time(), self._p.latency)
-        output.SetFromVector([1.0 if row is not None and row[4] > 0.5 else 0.0])
+        values = self._values(context)
+        latency, limit = self._latency, context.get_time() + 1e-9
+        for row in range(self._buffer_size - 5, -1, -5):
+            if values[row] + latency <= limit:
+                output.SetAtIndex(0, 1.0 if values[row + 4] > 0.5 else 0.0)
+                return
+        output.SetAtIndex(0, 0.0)

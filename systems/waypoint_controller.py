@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 from pydrake.common.value import Value
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from systems.allocation import JetAllocator, JetParameters, allocation_matrix
 from systems.guidance import (
@@ -40,6 +40,8 @@ class WaypointController(LeafSystem):
     points at the goal; once within ``goal_tolerance`` and slower than
     ``stop_speed`` the goal is reached (latched) and the jets stop. Before the
     first valid measurement, or with fewer than two waypoints, the jets idle.
+    Once the goal is reached, every update returns ``EventStatus.ReachedTermination``,
+    so a Simulator stops at that tick (no per-step monitor is needed).
 
     .. pydrake_system::
         name: WaypointController
@@ -59,6 +61,9 @@ class WaypointController(LeafSystem):
         sphere: the plant model used for the drag feed-forward.
         jets: the jet geometry used for allocation.
     """
+
+    #: Its update event stops a Simulator at the goal (diagrams.simulation.run needs no monitor).
+    STOPS_AT_GOAL = True
 
     def __init__(self, parameters: ControllerParameters, sphere: SphereParameters,
                  jets: JetParameters):
@@ -161,3 +166,6 @@ class WaypointController(LeafSystem):
         discrete_state.get_mutable_vector(self._estimate_index).SetFromVector(estimate)
         discrete_state.get_mutable_vector(self._status_index).SetFromVector([index, reached])
         discrete_state.get_mutable_vector(self._thrust_index).SetFromVector(thrusts)
+        if reached > 0.5:
+            return EventStatus.ReachedTermination(self, "goal reached")
+        return None
