@@ -103,6 +103,10 @@ class JetAllocator:
 
         See the module docstring for the rule.
         """
+        return np.array(self.allocate_list(wrench, max_thrust))
+
+    def allocate_list(self, wrench, max_thrust: float) -> list[float]:
+        """:meth:`allocate` as a list of floats (no numpy, for the controller's tick)."""
         thrusts = self.least_norm_nonnegative(wrench)
         if max(thrusts) > max_thrust:
             turn = self.least_norm_nonnegative((0.0, 0.0, wrench[2]))
@@ -114,7 +118,7 @@ class JetAllocator:
                 ratios = [(max_thrust - a) / b for a, b in zip(turn, surge) if b > 1e-15]
                 scale = min(1.0, min(ratios)) if ratios else 0.0
                 thrusts = [a + scale * b for a, b in zip(turn, surge)]
-        return np.array([min(max(t, 0.0), max_thrust) for t in thrusts])
+        return [min(max(t, 0.0), max_thrust) for t in thrusts]
 
 
 def _nonnegative_least_squares(B: np.ndarray, w: np.ndarray, start: np.ndarray) -> np.ndarray:

@@ -149,6 +149,24 @@ def alpha_beta_update(pose: np.ndarray, rate: np.ndarray, measured: np.ndarray, 
     return new_pose, new_rate
 
 
+def alpha_beta_step(estimate, measured, valid: bool, dt: float, alpha: float, beta: float
+                    ) -> tuple[float, float, float, float, float, float]:
+    """:func:`alpha_beta_update` on plain floats: (x, y, psi, x_dot, y_dot, psi_dot) in and out.
+
+    The same arithmetic, element by element (so the same IEEE results); the
+    controller calls it 50 times a simulated second, where numpy's per-call
+    overhead on 3-vectors would dominate.
+    """
+    x, y, psi, vx, vy, vpsi = estimate
+    px, py, ppsi = x + dt * vx, y + dt * vy, psi + dt * vpsi
+    if not valid:
+        return px, py, wrap_angle(ppsi), vx, vy, vpsi
+    ex, ey, epsi = measured[0] - px, measured[1] - py, wrap_angle(measured[2] - ppsi)
+    gain = beta / dt
+    return (px + alpha * ex, py + alpha * ey, wrap_angle(ppsi + alpha * epsi),
+            vx + gain * ex, vy + gain * ey, vpsi + gain * epsi)
+
+
 def corner_speed(p: ControllerParameters, waypoints, index: int) -> float:
     """Speed [m/s] at which to pass waypoint ``index``: zero at the goal, slower at sharp turns."""
     if index >= len(waypoints) - 1:

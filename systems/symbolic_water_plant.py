@@ -26,16 +26,19 @@ def water_dynamics(sphere: SphereParameters, jets: JetParameters, x, command, cu
     c, s = cos(psi), sin(psi)
     uc, vc = c * current[0] + s * current[1], -s * current[0] + c * current[1]
     ur, vr = u - uc, v - vc
-    m, a = p.mass, p.added_mass
+    total_mass = p.mass + p.added_mass
     k = p.linear_damping + p.quadratic_damping * sqrt(ur * ur + vr * vr)
     yaw_damping = p.yaw_linear_damping + p.yaw_quadratic_damping * abs(r)
     inverse_lag = 1.0 / jets.time_constant
+    # With equal surge and sway added mass the Coriolis and current terms of the
+    # reference, m v r + a v_r r + a r v_c, sum to (m + a) v r (and likewise in sway):
+    # the same equations with fewer operations for Drake to evaluate.
     return [
         c * u - s * v,
         s * u + c * v,
         r,
-        (tau[0] + m * v * r + a * vr * r - k * ur + a * r * vc) / (m + a),
-        (tau[1] - m * u * r - a * ur * r - k * vr - a * r * uc) / (m + a),
+        (tau[0] - k * ur) / total_mass + v * r,
+        (tau[1] - k * vr) / total_mass - u * r,
         (tau[2] - yaw_damping * r) / p.yaw_inertia,
         *((min(max(command[i], 0.0), jets.max_thrust) - thrust[i]) * inverse_lag
           for i in range(4)),

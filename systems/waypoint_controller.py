@@ -12,7 +12,7 @@ from systems.allocation import JetAllocator, JetParameters, allocation_matrix
 from systems.guidance import (
     ControllerParameters,
     advance_waypoint,
-    alpha_beta_update,
+    alpha_beta_step,
     corner_speed,
     desired_speed,
     heading_for_force,
@@ -25,6 +25,7 @@ from systems.hydrodynamics import SphereParameters, surge_drag
 
 #: Estimator state: x, y, psi, x_dot, y_dot, psi_dot, initialised flag.
 _ESTIMATE_SIZE = 7
+_IDLE = [0.0, 0.0, 0.0, 0.0]
 
 
 class WaypointController(LeafSystem):
@@ -111,25 +112,22 @@ class WaypointController(LeafSystem):
     def _update(self, context, discrete_state) -> None:
         p = self._p
         path = self._path(self._waypoints_port.Eval(context))
-        measured = np.asarray(self._pose_port.Eval(context), dtype=float)
-        valid = bool(self._valid_port.Eval(context)[0] > 0.5)
-        estimate = context.get_discrete_state(self._estimate_index).get_value().copy()
-        index, reached = context.get_discrete_state(self._status_index).get_value()
+        measured = self._pose_port.Eval(context).tolist()
+        valid = self._valid_port.Eval(context)[0] > 0.5
+        estimate = context.get_discrete_state(self._estimate_index).get_value().tolist()
+        index, reached = context.get_discrete_state(self._status_index).get_value().tolist()
         index = int(index)
 
         if estimate[6] < 0.5:  # not initialised
             if valid:
-                estimate[:3] = measured
-                estimate[3:6] = 0.0
-                estimate[6] = 1.0
+                estimate = [*measured, 0.0, 0.0, 0.0, 1.0]
         else:
-            pose, rate = alpha_beta_update(estimate[:3], estimate[3:6], measured, valid,
-                                           p.period, p.estimator_alpha, p.estimator_beta)
-            estimate[:3], estimate[3:6] = pose, rate
+            estimate = [*alpha_beta_step(estimate[:6], measured, valid, p.period,
+                                         p.estimator_alpha, p.estimator_beta), 1.0]
 
-        thrusts = np.zeros(4)
+        thrusts = _IDLE
         if estimate[6] > 0.5 and len(path) >= 2 and reached < 0.5:
-            x, y, psi, vx, vy, r = map(float, estimate[:6])
+            x, y, psi, vx, vy, r = estimate[:6]
             position = (x, y)
             radius = max(p.acceptance_radius, math.hypot(vx, vy) * p.anticipation_time)
             index = advance_waypoint(path, index, position, radius)
@@ -162,7 +160,7 @@ class WaypointController(LeafSystem):
                     -s_ * force[0] + c * force[1],
                     p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * r,
                 )
-                thrusts = self._allocator.allocate(wrench, self._jets.max_thrust)
+                thrusts = self._allocator.allocate_list(wrench, self._jets.max_thrust)
         discrete_state.get_mutable_vector(self._estimate_index).SetFromVector(estimate)
         discrete_state.get_mutable_vector(self._status_index).SetFromVector([index, reached])
         discrete_state.get_mutable_vector(self._thrust_index).SetFromVector(thrusts)
