@@ -48,8 +48,12 @@ Interpretations of the paper, applied consistently:
 """
 
 
+import bisect
+import collections
 import dataclasses
+import itertools
 import math
+import operator
 from typing import Any
 
 import numpy as np
@@ -58,6 +62,10 @@ from planning.errors import ParameterError
 from planning.maklink import MaklinkGraph
 
 _MIN_DISTANCE = 1e-9  # [m], floor of the eq. 8 distance
+#: Upper limits of the colony size and the iteration count (memory and time stay sane:
+#: the arrays are ants x links).
+MAX_ANTS = 10_000
+MAX_ITERATIONS = 100_000
 
 
 @dataclasses.dataclass
@@ -89,8 +97,8 @@ class AcoParameters:
             stood when they reached it, and the local update (eq. 9) of a point
             chosen c times is applied at once, as its c-fold composition
             tau <- (1 - rho)^c tau + (1 - (1 - rho)^c) tau0. Same random draws,
-            vectorised over the ants: faster per iteration, slightly different
-            colonies (``scripts/bench_aco.py`` measures both).
+            less work per ant: faster per iteration, slightly different colonies
+            (``scripts/bench_aco.py`` measures both).
 
     Q and step_length were chosen from a small sweep (Q in {1, 0.01} m, step in
     {0.01, 0.02, 0.05} m) on the two reference maps and 12 seeded random maps;
@@ -119,12 +127,14 @@ class AcoParameters:
                 raise ParameterError(f"{name}: expected a finite number, got {value!r}")
             return float(value)
 
-        def integer(name: str, low: int) -> None:
+        def integer(name: str, low: int, high: int | None = None) -> None:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ParameterError(f"{name}: expected a whole number, got {value!r}")
             if value < low:
                 raise ParameterError(f"{name}: must be >= {low}, got {value}")
+            if high is not None and value > high:
+                raise ParameterError(f"{name}: must be <= {high}, got {value}")
 
         for name in ("alpha", "beta", "gamma"):
             if number(name) < 0:
@@ -134,9 +144,9 @@ class AcoParameters:
         for name in ("tau0", "delta", "q", "step_length"):
             if number(name) <= 0:
                 raise ParameterError(f"{name}: must be > 0, got {getattr(self, name)}")
-        integer("ants", 1)
-        integer("iterations", 1)
-        integer("stall_iterations", 1)
+        integer("ants", 1, MAX_ANTS)
+        integer("iterations", 1, MAX_ITERATIONS)
+        integer("stall_iterations", 1, MAX_ITERATIONS)
         if not isinstance(self.batched, bool):
             raise ParameterError(f"batched: expected true or false, got {self.batched!r}")
 
@@ -241,41 +251,55 @@ def roulette(weights: np.ndarray, draw: float) -> int:
 
     ``draw`` is uniform in [0, 1). All-zero or non-finite weights choose uniformly.
     """
-    c = np.cumsum(weights)
-    total = c[-1]
+    c = weights.cumsum()  # the array methods skip numpy's dispatch wrappers (hot loop)
+    total = float(c[-1])
     if total > 0 and math.isfinite(total):
-        return min(int(np.searchsorted(c, draw * total, side="right")), len(c) - 1)
+        return min(int(c.searchsorted(draw * total, side="right")), len(c) - 1)
     return min(int(draw * len(c)), len(c) - 1)
 
 
-def roulette_rows(weights: np.ndarray, draws: np.ndarray) -> np.ndarray:
-    """:func:`roulette` for each row of ``weights`` (ants x points) with its own draw."""
-    c = np.cumsum(weights, axis=1)
-    total = c[:, -1]
-    n = weights.shape[1]
-    chosen = np.minimum(np.sum(c <= (draws * total)[:, None], axis=1), n - 1)
-    bad = ~((total > 0) & np.isfinite(total))
-    if np.any(bad):
-        chosen[bad] = np.minimum((draws[bad] * n).astype(int), n - 1)
-    return chosen
+def weighted_choice(tau: list[float], eta_beta: list[float], alpha: float,
+            feedback: list[float] | None, draw: float) -> int:
+    """``roulette(transition_weights(...), draw)`` on lists of floats (the colonies' hot loop)."""
+    if alpha == 1:
+        w = [t * e for t, e in zip(tau, eta_beta)]
+    else:
+        w = [t**alpha * e for t, e in zip(tau, eta_beta)]
+    if feedback is not None:
+        w = [x * f for x, f in zip(w, feedback)]
+    c = list(itertools.accumulate(w))
+    total = c[-1]
+    if total > 0 and math.isfinite(total):
+        return min(bisect.bisect_right(c, draw * total), len(c) - 1)
+    return min(int(draw * len(c)), len(c) - 1)
 
 
-def _batched_choice(tau_i: np.ndarray, eta_rows: np.ndarray, p: AcoParameters,
-                    feedback: np.ndarray | None, draws: np.ndarray) -> np.ndarray:
+def batched_choice(tau: list[float], eta_rows: list[list[float]], alpha: float, rho: float,
+                   tau0: float, feedback: list[float] | None, draws: list[float]) -> list[int]:
     """Every ant's point on one link from the same pheromone, then the local updates at once.
 
-    ``eta_rows`` is eta^beta from each ant's previous point (ants x points). A point
-    chosen c times gets c applications of eq. 9: (1 - rho)^c tau + (1 - (1 - rho)^c) tau0.
-    Updates ``tau_i`` in place; returns the chosen indices.
+    Ant k chooses ``weighted_choice(tau, eta_rows[k], alpha, feedback, draws[k])`` with
+    ``tau`` as it stood when the ants reached the link (none sees another's local
+    update). A point chosen c times then gets eq. 9 c times, composed:
+    tau <- (1 - rho)^c tau + (1 - (1 - rho)^c) tau0. Updates ``tau`` in place.
     """
-    w = (tau_i if p.alpha == 1 else np.power(tau_i, p.alpha))[None, :] * eta_rows
-    if feedback is not None:
-        w = w * feedback[None, :]
-    chosen = roulette_rows(w, draws)
-    counts = np.bincount(chosen, minlength=len(tau_i))
-    keep = np.power(1.0 - p.rho, counts)
-    tau_i *= keep
-    tau_i += (1.0 - keep) * p.tau0
+    base = tau if alpha == 1 else [t**alpha for t in tau]
+    chosen = []
+    last = len(tau) - 1
+    for eta_beta, draw in zip(eta_rows, draws):
+        if feedback is None:
+            c = list(itertools.accumulate(map(operator.mul, base, eta_beta)))
+        else:
+            c = list(itertools.accumulate(map(operator.mul, map(operator.mul, base, eta_beta),
+                                              feedback)))
+        total = c[-1]
+        if total > 0 and math.isfinite(total):
+            chosen.append(min(bisect.bisect_right(c, draw * total), last))
+        else:
+            chosen.append(min(int(draw * len(c)), last))
+    for j, count in collections.Counter(chosen).items():
+        keep = (1.0 - rho) ** count
+        tau[j] = keep * tau[j] + (1.0 - keep) * tau0
     return chosen
 
 
@@ -312,10 +336,10 @@ def optimise_route(
 
     def walk_length(choice: np.ndarray) -> np.ndarray:
         """Lengths of walks given an (ants x d) array of point indices."""
-        xy = np.stack([points[i][choice[:, i]] for i in range(d)], axis=1)
-        full = np.concatenate(
-            [np.broadcast_to(start, (len(choice), 1, 2)), xy,
-             np.broadcast_to(goal, (len(choice), 1, 2))], axis=1)
+        full = np.empty((len(choice), d + 2, 2))
+        full[:, 0], full[:, -1] = start, goal
+        for i in range(d):
+            full[:, i + 1] = points[i][choice[:, i]]
         return np.sum(np.linalg.norm(np.diff(full, axis=1), axis=2), axis=1)
 
     best_choice = np.array(midpoints, dtype=int)
@@ -332,6 +356,7 @@ def optimise_route(
                                   _MIN_DISTANCE), p.beta)
         for a, b in zip(previous, points)
     ]
+    eta_lists = [e.tolist() for e in eta_beta]
     tau = [np.full(n + 1, p.tau0) for n in counts]
     phi = [np.zeros(n + 1) for n in counts]
     neg = [np.full(n + 1, p.delta**p.gamma) for n in counts]  # (delta - phi)^gamma
@@ -346,20 +371,26 @@ def optimise_route(
     for t in range(1, p.iterations + 1):
         choice = np.zeros((m, d), dtype=int)
         draws = rng.random((d, m))
-        at = np.zeros(m, dtype=int)  # index of each ant's point on the previous link (S: 0)
+        at = [0] * m  # index of each ant's point on the previous link (S: 0)
         for i in range(d):
-            tau_i, eta_i = tau[i], eta_beta[i]
-            feedback = neg[i] if improved else None
-            if p.batched:
-                choice[:, i] = _batched_choice(tau_i, eta_i[at], p, feedback, draws[i])
-                at = choice[:, i]
+            if p.batched:  # all ants of the link from the same pheromone (AcoParameters.batched)
+                tau_i, eta_i = tau[i].tolist(), eta_lists[i]
+                at = batched_choice(tau_i, [eta_i[k] for k in at], p.alpha, p.rho, p.tau0,
+                                    neg[i].tolist() if improved else None, draws[i].tolist())
+                choice[:, i] = at
+                tau[i][:] = tau_i
                 continue
+            # Plain floats in this hot loop: the same arithmetic as transition_weights and
+            # roulette (same products, sequential cumulative sum), several times faster.
+            tau_i, eta_i = tau[i].tolist(), eta_lists[i]
+            feedback = neg[i].tolist() if improved else None
+            draws_i = draws[i].tolist()
             for k in range(m):
-                j = roulette(transition_weights(tau_i, eta_i[at[k]], p.alpha, feedback),
-                             draws[i, k])
+                j = weighted_choice(tau_i, eta_i[at[k]], p.alpha, feedback, draws_i[k])
                 choice[k, i] = j
                 tau_i[j] = (1.0 - p.rho) * tau_i[j] + p.rho * p.tau0  # eq. 9
-            at = choice[:, i]
+            tau[i][:] = tau_i
+            at = choice[:, i].tolist()
 
         lengths = walk_length(choice)
         kb, kw = int(np.argmin(lengths)), int(np.argmax(lengths))

@@ -1,20 +1,28 @@
 """Plan a path on a map file.
 
     python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
-        [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png]
+        [--order {given,nearest,aco,improved-aco,exact}]
+        [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png|.pdf|.svg]
 
 ``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
-time_s, and for ant colonies history and best_iteration). Bad input exits 2 with
-one line on stderr.
+time_s, and for ant colonies history and best_iteration). A map with ``targets``
+is a mission: ``--planner`` plans its legs, ``--order`` (default improved-aco)
+orders the targets, and the JSON adds order_solver, ``order`` (0-based indices
+into ``targets`` in visiting order) and ``legs`` (from, to, length, path, route).
+Bad input exits 2 with one line on stderr.
 """
 
 from __future__ import annotations
 
 import json
 
-from planning.cli import ArgumentParser, run_main
+from planning.cli import ArgumentParser, output_file, positive_int, run_main
+from planning.aco import MAX_ANTS, MAX_ITERATIONS
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
+from planning.tour import ORDER_SOLVERS
+
+PLOT_FORMATS = ("png", "pdf", "svg")
 
 
 def main(argv=None) -> int:
@@ -22,32 +30,45 @@ def main(argv=None) -> int:
     parser.add_argument("map", help="map file (YAML, metres)")
     parser.add_argument("--planner", required=True, help="one of: " + ", ".join(PLANNERS))
     parser.add_argument("--seed", type=int, default=0, help="random seed of the ant colonies")
-    parser.add_argument("--iterations", type=int, help="ant colony iterations NC")
-    parser.add_argument("--ants", type=int, help="number of ants m")
+    parser.add_argument("--iterations", type=positive_int,
+                        help=f"ant colony iterations NC (1..{MAX_ITERATIONS})")
+    parser.add_argument("--ants", type=positive_int, help=f"number of ants m (1..{MAX_ANTS})")
+    parser.add_argument("--order", choices=ORDER_SOLVERS, metavar="SOLVER",
+                        help="order of a mission's targets, one of: " + ", ".join(ORDER_SOLVERS)
+                        + " (default improved-aco; without targets: a mission of one leg)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--plot", help="write a PNG of map, links, graph and path")
+    parser.add_argument("--plot", help="write a figure of map, links, graph and path "
+                        "(.png, .pdf or .svg)")
     args = parser.parse_args(argv)
+    plot = output_file(args.plot, "--plot", PLOT_FORMATS) if args.plot else None
 
     if args.planner == "gcs":
         import systems.gcs_planner  # noqa: F401  (registers the Drake GCS planner)
     spec = load_map(args.map)
     options = {}
-    if args.planner not in ("aco", "improved-aco") and (args.iterations or args.ants):
+    if args.planner not in ("aco", "improved-aco") and (
+            args.iterations is not None or args.ants is not None):
         raise ValueError("--iterations and --ants: only for the aco and improved-aco planners")
     if args.iterations is not None:
         options["iterations"] = args.iterations
     if args.ants is not None:
         options["ants"] = args.ants
-    result = plan(spec, args.planner, seed=args.seed, aco_options=options)
+    result = plan(spec, args.planner, seed=args.seed, aco_options=options, order=args.order)
 
-    if args.plot:
+    if plot:
         from diagrams.plotting import plan_figure, save_figure
         from planning.maps import build_configuration_space
 
         cspace = result.graph.cspace if result.graph else build_configuration_space(spec)
         title = f"{args.planner}: {result.length:.4f} m"
-        save_figure(plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title),
-                    args.plot)
+        if result.legs is not None:
+            title = f"{args.planner} legs, {result.order_solver} order: {result.length:.4f} m"
+        figure = plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title,
+                             order=result.order)
+        try:
+            save_figure(figure, plot)
+        except OSError as e:
+            raise ValueError(f"--plot {plot}: cannot be written ({e.strerror})") from None
     if args.json:
         print(json.dumps(result.to_json()))
     else:
@@ -56,6 +77,10 @@ def main(argv=None) -> int:
         print(f"length      {result.length:.4f} m")
         print(f"waypoints   {len(result.path)}")
         print(f"route       {route}")
+        if result.legs is not None:
+            visits = " -> ".join(["S", *(f"t{k}" for k in result.order), "T"])
+            print(f"order       {visits} ({result.order_solver}, targets 0-based)")
+            print(f"legs        {len(result.legs)}")
         print(f"time        {1000 * result.time_s:.1f} ms")
         if result.history is not None:
             print(f"iterations  {len(result.history)} (best first found at {result.best_iteration})")

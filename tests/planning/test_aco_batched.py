@@ -1,40 +1,44 @@
-"""Batched ants (planner.aco.batched): the vectorised roulette and local update, by hand."""
+"""Batched ants (planner.aco.batched): the shared-pheromone choice and local update, by hand."""
 
 import numpy as np
 import pytest
 
-from planning.aco import AcoParameters, _batched_choice, optimise_route, roulette, roulette_rows
+from planning.aco import AcoParameters, batched_choice, optimise_route, roulette, weighted_choice
 from planning.errors import ParameterError
 from planning.maklink import build_maklink_graph
 from planning.maps import build_configuration_space
 from planning.planners import dijkstra_route, plan
 
 
-def test_roulette_rows_is_roulette_per_row():
+def test_each_ant_chooses_as_weighted_choice_from_the_same_pheromone():
     rng = np.random.default_rng(1)
-    weights = rng.random((200, 7)) ** 3
-    weights[5] = 0.0  # all-zero row: uniform choice
-    weights[9, 3] = np.inf  # non-finite row: uniform choice
-    draws = rng.random(200)
-    draws[0] = 0.0
-    expected = [roulette(w, u) for w, u in zip(weights, draws)]
-    assert roulette_rows(weights, draws).tolist() == expected
+    for alpha, with_feedback in ((1.0, False), (1.0, True), (1.5, True)):
+        tau = (rng.random(7) * 0.01).tolist()
+        eta_rows = (rng.random((40, 7)) ** 3).tolist()
+        eta_rows[5] = [0.0] * 7  # all-zero weights: uniform choice
+        feedback = rng.random(7).tolist() if with_feedback else None
+        draws = rng.random(40).tolist()
+        draws[0] = 0.0
+        expected = [weighted_choice(tau, e, alpha, feedback, u) for e, u in zip(eta_rows, draws)]
+        assert batched_choice(list(tau), eta_rows, alpha, 0.1, 0.0005, feedback,
+                              draws) == expected
 
 
-def test_roulette_rows_by_hand():
-    # Cumulative weights 1, 3, 6 of total 6: draw 0.1 -> 0.6 -> point 0; 0.5 -> 3.0 -> point 2
+def test_batched_choice_by_hand():
+    # Weights 1, 2, 3 (cumulative 1, 3, 6): draw 0.1 -> 0.6 -> point 0; 0.5 -> 3.0 -> point 2
     # (3.0 is not below the cumulative 3, as in searchsorted(side="right")); 0.99 -> point 2.
-    w = np.array([[1.0, 2.0, 3.0]] * 3)
-    assert roulette_rows(w, np.array([0.1, 0.5, 0.99])).tolist() == [0, 2, 2]
+    tau = [1.0, 1.0, 1.0]
+    assert batched_choice(tau, [[1.0, 2.0, 3.0]] * 3, 1.0, 0.1, 0.0005, None,
+                          [0.1, 0.5, 0.99]) == [0, 2, 2]
+    # Point 0 once, point 2 twice: eq. 9 once and twice.
+    assert tau == pytest.approx([0.9 + 0.1 * 0.0005, 1.0, 0.81 + 0.19 * 0.0005], rel=1e-12)
 
 
 def test_local_update_of_a_point_chosen_c_times_is_eq9_applied_c_times():
-    p = AcoParameters(rho=0.1, tau0=0.0005, batched=True)
-    tau = np.array([0.01, 0.02, 0.03])
+    tau = [0.01, 0.02, 0.03]
     # Weights only on point 1 (eta^beta zero elsewhere): all three ants choose it.
-    eta_rows = np.array([[0.0, 1.0, 0.0]] * 3)
-    chosen = _batched_choice(tau, eta_rows, p, None, np.array([0.2, 0.5, 0.9]))
-    assert chosen.tolist() == [1, 1, 1]
+    chosen = batched_choice(tau, [[0.0, 1.0, 0.0]] * 3, 1.0, 0.1, 0.0005, None, [0.2, 0.5, 0.9])
+    assert chosen == [1, 1, 1]
     expected = 0.02
     for _ in range(3):  # eq. 9 three times
         expected = 0.9 * expected + 0.1 * 0.0005
@@ -45,10 +49,8 @@ def test_all_ants_see_the_pheromone_as_it_stood():
     # Weights (1, 1), both draws 0.48: 0.48 * 2 = 0.96 < 1, so both ants take point 0.
     # Sequentially, ant 1's local update would lower point 0 to 0.9 + 0.1 * 0.0005 = 0.90005,
     # and ant 2 (0.48 * 1.90005 = 0.912 > 0.90005) would take point 1.
-    p = AcoParameters(batched=True)
-    tau = np.array([1.0, 1.0])
-    chosen = _batched_choice(tau, np.ones((2, 2)), p, None, np.array([0.48, 0.48]))
-    assert chosen.tolist() == [0, 0]
+    chosen = batched_choice([1.0, 1.0], [[1.0, 1.0]] * 2, 1.0, 0.1, 0.0005, None, [0.48, 0.48])
+    assert chosen == [0, 0]
     assert roulette(np.array([0.90005, 1.0]), 0.48) == 1
 
 
