@@ -10,10 +10,16 @@ The map file is a contract (YAML, all lengths in metres)::
     robot_radius: 0.0          # optional, default 0: obstacles grow by it, walls shrink by it
     free_links:                # optional: use these MAKLINK links instead of building them
       - [[x0, y0], [x1, y1]]   # entry k is link V(k+1); Gamma runs from the first point to the second
+    water:                     # optional: simple polygons of water; the rest of the field is land
+      - [[x, y], [x, y], [x, y]]
     targets:                   # optional: visit each once, in any order, between start and goal
       - [x, y]
 
 Decisions recorded here:
+- ``water`` polygons must be simple, have 3 or more vertices and lie inside the
+  bounds; overlapping or touching water polygons are *merged* (their union is the
+  water, see :func:`water_region`). Obstacles may stand in water or on land. A map
+  without ``water`` is all land.
 - Overlapping (or touching) obstacles are *merged* into one obstacle, both as given
   and after inflation; they are not refused.
 - A closing vertex equal to the first one is accepted and dropped.
@@ -81,7 +87,8 @@ TARGET_SEPARATION = 5e-7
 #: Most targets a map may have: the leg matrix plans about n^2 / 2 legs.
 MAX_TARGETS = 200
 
-_KNOWN_KEYS = {"bounds", "obstacles", "start", "goal", "robot_radius", "free_links", "targets"}
+_KNOWN_KEYS = {"bounds", "obstacles", "start", "goal", "robot_radius", "free_links", "targets",
+               "water"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -97,6 +104,8 @@ class MapSpec:
         free_links: optional given MAKLINK links ((x0, y0), (x1, y1)) [m], or None.
         targets: points to visit between start and goal, in the file's order [m];
             empty for a one-goal map.
+        water: simple polygons of water [m] (empty: all land); overlaps are merged
+            by :func:`water_region`.
     """
 
     bounds: tuple[float, float, float, float]
@@ -106,6 +115,7 @@ class MapSpec:
     robot_radius: float = 0.0
     free_links: tuple[tuple[Point2, Point2], ...] | None = None
     targets: tuple[Point2, ...] = ()
+    water: tuple[tuple[Point2, ...], ...] = ()
 
     def with_changes(self, **changes: Any) -> "MapSpec":
         """Return a validated copy with some fields replaced."""
@@ -301,6 +311,21 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
                            f"of {MAX_POINTS} points")
         free_links = _read_free_links(raw_links, tolerance)
 
+    raw_water = data.get("water")
+    if raw_water is None:
+        raw_water = []
+    if not isinstance(raw_water, (list, tuple)):
+        raise MapError(f"water: expected a list of polygons, got {quote(raw_water)}")
+    water = []
+    for k, p in enumerate(raw_water):
+        vertices = read_polygon(p, f"water[{k}]", MapError, tolerance=tolerance,
+                                max_points=budget)
+        budget -= len(vertices)
+        water.append(vertices)
+    water = tuple(water)
+    for k, vertices in enumerate(water):
+        if not workspace.covers(Polygon(vertices)):
+            raise MapError(f"water[{k}]: lies (partly) outside the bounds {list(bounds)}")
     targets = _targets(data.get("targets"), start, goal, workspace, bounds)
 
     return MapSpec(
@@ -311,6 +336,7 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
         robot_radius=radius,
         free_links=free_links,
         targets=targets,
+        water=water,
     )
 
 
@@ -364,7 +390,19 @@ def to_dict(spec: MapSpec) -> dict[str, Any]:
         data["free_links"] = [[list(a), list(b)] for a, b in spec.free_links]
     if spec.targets:
         data["targets"] = [list(p) for p in spec.targets]
+    if spec.water:
+        data["water"] = [[list(v) for v in poly] for poly in spec.water]
     return data
+
+
+def water_region(spec: MapSpec):
+    """The water of a map: the union of its ``water`` polygons (overlaps merged), or None.
+
+    A point of the shoreline (the region's boundary) counts as water.
+    """
+    if not spec.water:
+        return None
+    return shapely.normalize(unary_union([Polygon(p) for p in spec.water]))
 
 
 def dump_map(spec: MapSpec) -> str:

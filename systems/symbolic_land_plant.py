@@ -50,12 +50,14 @@ class SymbolicLandPlant(SymbolicPlanarPlant):
         input_ports:
         - jet_thrusts
         - current (ignored)
+        - current_acceleration (ignored)
         output_ports:
         - state
         - pose
 
-    ``state`` (6) is (x, y, psi, u, v = 0, r). ``current`` must be connected
-    (any value; the crawler ignores it), see
+    ``state`` (6) is (x, y, psi, u, v = 0, r). ``current`` and
+    ``current_acceleration`` must be connected (any value; the crawler ignores
+    them), see
     :class:`systems.symbolic_plant_base.SymbolicPlanarPlant`.
 
     Args:
@@ -67,7 +69,7 @@ class SymbolicLandPlant(SymbolicPlanarPlant):
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters, land: LandParameters,
                  initial_pose=(0.0, 0.0, 0.0)):
-        super().__init__(5, lambda x, command, current: (
+        super().__init__(5, lambda x, command, current, acceleration: (
             land_dynamics(sphere, jets, land, x, command),
             [x[0], x[1], x[2], x[3], Expression(0.0), x[4]]), initial_pose)
 

@@ -10,6 +10,7 @@ from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVecto
 #: Inputs of every symbolic plant, in the order of its symbolic input vector.
 JET_INPUTS = 4  # commanded jet thrusts [N]
 CURRENT_INPUTS = 2  # world-frame water velocity (vx, vy) [m/s]
+CURRENT_ACCELERATION_INPUTS = 2  # its time derivative [m/s^2]
 
 
 class SymbolicPlanarPlant(Diagram):
@@ -25,14 +26,16 @@ class SymbolicPlanarPlant(Diagram):
         input_ports:
         - jet_thrusts
         - current
+        - current_acceleration
         output_ports:
         - state
         - pose
 
     ``jet_thrusts`` (4) are the commanded thrusts [N]; ``current`` (2) is the
-    world-frame water velocity [m/s]. Unlike the Python plants' optional port,
-    ``current`` must be connected (a zero ``ConstantVectorSource`` for still
-    water): a symbolic system cannot test whether an input is connected.
+    world-frame water velocity [m/s], ``current_acceleration`` (2) its time
+    derivative [m/s^2]. Unlike the Python plants' optional ports, both must be
+    connected (``MakeSimulationDiagram`` connects zero sources for still water or
+    a steady current): a symbolic system cannot test whether an input is connected.
     ``state`` (6) is (x, y, psi, u, v, r), ``pose`` (3) is (x, y, psi).
 
     The symbolic state holds the pose relative to ``initial_pose`` (a
@@ -42,9 +45,10 @@ class SymbolicPlanarPlant(Diagram):
 
     Args:
         num_states: size of the continuous state (the first three are x, y, psi).
-        model: ``model(x, jets, current) -> (dynamics, state_output)`` with x the
-            absolute state (expressions), jets and current the input variables
-            (4 and 2); dynamics has one expression per state, state_output 6.
+        model: ``model(x, jets, current, current_acceleration) -> (dynamics,
+            state_output)`` with x the absolute state (expressions), the others the
+            input variables (4, 2 and 2); dynamics has one expression per state,
+            state_output 6.
         initial_pose: default (x, y, psi) [m, m, rad]; every other state starts at 0.
     """
 
@@ -55,9 +59,10 @@ class SymbolicPlanarPlant(Diagram):
         self._offset[:3] = [float(v) for v in initial_pose]
         z = variables("x", num_states)
         jets, current = variables("jet", JET_INPUTS), variables("current", CURRENT_INPUTS)
+        current_acceleration = variables("current_acceleration", CURRENT_ACCELERATION_INPUTS)
         x = np.array([z[i] + self._offset[i] if self._offset[i] else z[i]
                       for i in range(num_states)], dtype=object)
-        dynamics, state_output = model(x, jets, current)
+        dynamics, state_output = model(x, jets, current, current_acceleration)
         if len(dynamics) != num_states or len(state_output) != 6:
             raise ValueError("symbolic plant: expected one derivative per state and "
                              "6 state outputs")
@@ -65,14 +70,16 @@ class SymbolicPlanarPlant(Diagram):
                                  np.asarray(state_output[:3], dtype=object)])
         builder = DiagramBuilder()
         self._dynamics = builder.AddNamedSystem("dynamics", SymbolicVectorSystem(
-            state=z, input=np.concatenate([jets, current]),
+            state=z, input=np.concatenate([jets, current, current_acceleration]),
             dynamics=np.asarray(dynamics, dtype=object), output=output))
-        mux = builder.AddNamedSystem("inputs", Multiplexer([JET_INPUTS, CURRENT_INPUTS]))
+        mux = builder.AddNamedSystem("inputs", Multiplexer(
+            [JET_INPUTS, CURRENT_INPUTS, CURRENT_ACCELERATION_INPUTS]))
         demux = builder.AddNamedSystem("outputs", Demultiplexer([6, 3]))
         builder.Connect(mux.get_output_port(0), self._dynamics.get_input_port(0))
         builder.Connect(self._dynamics.get_output_port(0), demux.get_input_port(0))
         builder.ExportInput(mux.get_input_port(0), "jet_thrusts")
         builder.ExportInput(mux.get_input_port(1), "current")
+        builder.ExportInput(mux.get_input_port(2), "current_acceleration")
         builder.ExportOutput(demux.get_output_port(0), "state")
         builder.ExportOutput(demux.get_output_port(1), "pose")
         builder.BuildInto(self)
@@ -87,6 +94,9 @@ class SymbolicPlanarPlant(Diagram):
 
     def get_current_input_port(self):
         return self.get_input_port(1)
+
+    def get_current_acceleration_input_port(self):
+        return self.get_input_port(2)
 
     def get_state_output_port(self):
         return self.get_output_port(0)

@@ -10,7 +10,8 @@ from systems.hydrodynamics import SphereParameters, derivatives
 from systems.symbolic_plant_base import SymbolicPlanarPlant
 
 
-def water_dynamics(sphere: SphereParameters, jets: JetParameters, x, command, current):
+def water_dynamics(sphere: SphereParameters, jets: JetParameters, x, command, current,
+                   current_acceleration):
     """Time derivative of the water plant's 10 states, for floats or symbolic expressions.
 
     The same equations as :func:`systems.hydrodynamics.derivatives` (the pure
@@ -25,6 +26,10 @@ def water_dynamics(sphere: SphereParameters, jets: JetParameters, x, command, cu
     tau = [sum(B[row, i] * thrust[i] for i in range(4)) for row in range(3)]
     c, s = cos(psi), sin(psi)
     uc, vc = c * current[0] + s * current[1], -s * current[0] + c * current[1]
+    # The accelerating water's push (Froude-Krylov plus added mass), in the body frame.
+    inertia = p.water_density * p.volume + p.added_mass  # rho V + a [kg]
+    ax, ay = current_acceleration[0], current_acceleration[1]
+    fx, fy = inertia * (c * ax + s * ay), inertia * (-s * ax + c * ay)
     ur, vr = u - uc, v - vc
     total_mass = p.mass + p.added_mass
     k = p.linear_damping + p.quadratic_damping * sqrt(ur * ur + vr * vr)
@@ -37,8 +42,8 @@ def water_dynamics(sphere: SphereParameters, jets: JetParameters, x, command, cu
         c * u - s * v,
         s * u + c * v,
         r,
-        (tau[0] - k * ur) / total_mass + v * r,
-        (tau[1] - k * vr) / total_mass - u * r,
+        (tau[0] - k * ur + fx) / total_mass + v * r,
+        (tau[1] - k * vr + fy) / total_mass - u * r,
         (tau[2] - yaw_damping * r) / p.yaw_inertia,
         *((min(max(command[i], 0.0), jets.max_thrust) - thrust[i]) * inverse_lag
           for i in range(4)),
@@ -60,11 +65,13 @@ class SymbolicWaterPlant(SymbolicPlanarPlant):
         input_ports:
         - jet_thrusts
         - current
+        - current_acceleration
         output_ports:
         - state
         - pose
 
-    ``current`` must be connected (zero for still water); see
+    ``current`` and ``current_acceleration`` must be connected (zero for still
+    water); see
     :class:`systems.symbolic_plant_base.SymbolicPlanarPlant`.
 
     Args:
@@ -75,12 +82,13 @@ class SymbolicWaterPlant(SymbolicPlanarPlant):
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters,
                  initial_pose=(0.0, 0.0, 0.0)):
-        super().__init__(10, lambda x, command, current: (
-            water_dynamics(sphere, jets, x, command, current), x[:6]), initial_pose)
+        super().__init__(10, lambda x, command, current, acceleration: (
+            water_dynamics(sphere, jets, x, command, current, acceleration), x[:6]),
+            initial_pose)
 
 
 def reference_derivatives(sphere: SphereParameters, jets: JetParameters, x, command,
-                          current) -> np.ndarray:
+                          current, current_acceleration) -> np.ndarray:
     """The same 10 derivatives from the pure functions: the reference the tests compare with.
 
     :func:`systems.hydrodynamics.derivatives` for (eta, nu) and the jet lag of
@@ -88,6 +96,7 @@ def reference_derivatives(sphere: SphereParameters, jets: JetParameters, x, comm
     """
     x = np.asarray(x, dtype=float)
     eta_dot, nu_dot = derivatives(sphere, x[:3], x[3:6], allocation_matrix(jets) @ x[6:10],
-                                  np.asarray(current, dtype=float))
+                                  np.asarray(current, dtype=float),
+                                  np.asarray(current_acceleration, dtype=float))
     clipped = np.clip(np.asarray(command, dtype=float), 0.0, jets.max_thrust)
     return np.concatenate([eta_dot, nu_dot, (clipped - x[6:10]) / jets.time_constant])
