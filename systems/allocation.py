@@ -109,6 +109,14 @@ class JetAllocator:
         self._pinv = [tuple(map(float, row)) for row in np.linalg.pinv(self.B)]
         null = vt[-1] if vt[-1].sum() >= 0 else -vt[-1]
         self.null = tuple(map(float, null))  # unit null direction n of B
+        # Step 1 in closed form: the pure yaw moments the jets can make form an interval
+        # [down, up] that scales with T_max, so s = min(1, limit / N). Found once by the LP
+        # with T_max = 1 and a moment far beyond reach.
+        probe = 1e6
+        self._yaw_up = self._largest_fraction(
+            (0.0, 0.0, 0.0, 0.0), self._particular(0.0, 0.0, probe), 1.0)[0] * probe
+        self._yaw_down = -self._largest_fraction(
+            (0.0, 0.0, 0.0, 0.0), self._particular(0.0, 0.0, -probe), 1.0)[0] * probe
 
     def _particular(self, w0: float, w1: float, w2: float) -> list[float]:
         return [a * w0 + b * w1 + c * w2 for a, b, c in self._pinv]
@@ -143,6 +151,25 @@ class JetAllocator:
         """Jet thrusts T (4) in [0, max_thrust]: B T = wrench when it fits; else the yaw
         moment first (scaled down only if it alone does not fit), then the largest
         feasible fraction of the force along its direction."""
+        x, y, n = float(wrench[0]), float(wrench[1]), float(wrench[2])
+        turn = self._particular(0.0, 0.0, n)
+        if n > 0:
+            limit = max_thrust * self._yaw_up
+            s = 1.0 if n <= limit else limit / n
+        elif n < 0:
+            limit = max_thrust * self._yaw_down
+            s = 1.0 if n >= limit else limit / n
+        else:
+            s = 1.0
+        a = [s * t for t in turn]
+        b = self._particular(x, y, 0.0)
+        lam, mu_low, mu_high = self._largest_fraction(a, b, max_thrust)
+        mu = min(max(0.0, mu_low), mu_high) if mu_low <= mu_high else 0.5 * (mu_low + mu_high)
+        return np.array([min(max(ai + lam * bi + mu * ni, 0.0), max_thrust)
+                         for ai, bi, ni in zip(a, b, self.null)])
+
+    def allocate_by_lp(self, wrench, max_thrust: float) -> np.ndarray:
+        """:meth:`allocate` with step 1 solved by the LP too (the reference the tests use)."""
         x, y, n = float(wrench[0]), float(wrench[1]), float(wrench[2])
         turn = self._particular(0.0, 0.0, n)
         s, _, _ = self._largest_fraction((0.0, 0.0, 0.0, 0.0), turn, max_thrust)

@@ -173,10 +173,8 @@ class NdiSensor(LeafSystem):
         now = context.get_time()
         x, y, psi = self._state_port.Eval(context).tolist()[:3]
         nx, ny, npsi = self._noise_port.Eval(context).tolist()
-        uniform = self._dropout_port.Eval(context)[0]
-        if uniform < self._p.dropout_probability:
-            valid = 0.0
-        elif self._zones:
+        if self._p.dropout_probability > 0 or self._zones:  # (else every sample is valid)
+            uniform = self._dropout_port.Eval(context)[0]
             valid = 1.0 if sample_valid(self._p, self._zones, (x, y), uniform) else 0.0
         else:
             valid = 1.0
