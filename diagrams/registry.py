@@ -60,7 +60,7 @@ from systems.ndi_sensor import NdiSensor
 from systems.planner_system import PlannerSystem
 from systems.symbolic_land_plant import SymbolicLandPlant
 from systems.symbolic_water_plant import SymbolicWaterPlant
-from systems.water_current import WaterCurrent
+from systems.water_current_source import WaterCurrentSource
 from systems.waypoint_controller import WaypointController
 
 #: A factory: (the scenario's section of the slot, the build context) -> a Drake system.
@@ -302,7 +302,8 @@ def _no_current(section, build: BuildContext):
 
 
 def _water_current(section, build: BuildContext):
-    return WaterCurrent(section)
+    # The C++ twin of WaterCurrent (same functions; tested against them).
+    return WaterCurrentSource(section)
 
 
 register_plant("water", _water_plant)
