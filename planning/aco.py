@@ -277,24 +277,30 @@ def weighted_choice(tau: list[float], eta_beta: list[float], alpha: float,
     return min(int(draw * len(c)), len(c) - 1)
 
 
-def batched_choice(tau: list[float], eta_rows: list[list[float]], alpha: float, rho: float,
-                   tau0: float, feedback: list[float] | None, draws: list[float]) -> list[int]:
+def batched_choice(tau: list[float], eta_rows: list[list[float]], previous: list[int],
+                   alpha: float, rho: float, tau0: float, feedback: list[float] | None,
+                   draws: list[float]) -> list[int]:
     """Every ant's point on one link from the same pheromone, then the local updates at once.
 
-    Ant k chooses ``weighted_choice(tau, eta_rows[k], alpha, feedback, draws[k])`` with
-    ``tau`` as it stood when the ants reached the link (none sees another's local
-    update). A point chosen c times then gets eq. 9 c times, composed:
-    tau <- (1 - rho)^c tau + (1 - (1 - rho)^c) tau0. Updates ``tau`` in place.
+    Ant k, at point ``previous[k]`` of the previous link, chooses
+    ``weighted_choice(tau, eta_rows[previous[k]], alpha, feedback, draws[k])`` with ``tau``
+    as it stood when the ants reached the link (none sees another's local update), so
+    ants coming from the same point share one cumulative weight list. A point chosen c
+    times then gets eq. 9 c times, composed: tau <- (1 - rho)^c tau +
+    (1 - (1 - rho)^c) tau0. Updates ``tau`` in place.
     """
     base = tau if alpha == 1 else [t**alpha for t in tau]
+    if feedback is not None:
+        base_eta = lambda eta: map(operator.mul, map(operator.mul, base, eta), feedback)  # noqa
+    else:
+        base_eta = lambda eta: map(operator.mul, base, eta)  # noqa: E731
+    cumulative: dict[int, list[float]] = {}
     chosen = []
     last = len(tau) - 1
-    for eta_beta, draw in zip(eta_rows, draws):
-        if feedback is None:
-            c = list(itertools.accumulate(map(operator.mul, base, eta_beta)))
-        else:
-            c = list(itertools.accumulate(map(operator.mul, map(operator.mul, base, eta_beta),
-                                              feedback)))
+    for at, draw in zip(previous, draws):
+        c = cumulative.get(at)
+        if c is None:
+            c = cumulative[at] = list(itertools.accumulate(base_eta(eta_rows[at])))
         total = c[-1]
         if total > 0 and math.isfinite(total):
             chosen.append(min(bisect.bisect_right(c, draw * total), last))
@@ -406,7 +412,7 @@ def optimise_route(
         for i in range(d):
             if p.batched:  # all ants of the link from the same pheromone (AcoParameters.batched)
                 tau_i, eta_i = tau[i].tolist(), eta_lists[i]
-                at = batched_choice(tau_i, [eta_i[k] for k in at], p.alpha, p.rho, p.tau0,
+                at = batched_choice(tau_i, eta_i, at, p.alpha, p.rho, p.tau0,
                                     neg[i].tolist() if improved else None, draws[i].tolist())
                 choice[:, i] = at
                 tau[i][:] = tau_i
