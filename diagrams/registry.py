@@ -27,7 +27,9 @@ Port contracts (name: size; "abstract" is an N x 2 waypoint array [m]):
 - plant: input ``jet_thrusts`` (4) [N]; optional inputs ``current`` (2) [m/s] and
   ``current_acceleration`` (2) [m/s^2];
   output ``state`` (6): x, y [m], psi [rad], u, v [m/s], r [rad/s]; a method
-  ``set_pose(context, (x, y, psi))`` (subclass :class:`systems.plant_base.PlanarPlant`).
+  ``set_pose(context, (x, y, psi))`` (subclass :class:`systems.plant_base.PlanarPlant`);
+  optional output ``mode`` (1): 0 land, 1 water (logged, and fed to a controller
+  with a ``mode`` input).
 - sensor: input ``state`` (6); outputs ``measured_pose`` (3) [m, m, rad] and
   ``measurement_valid`` (1) [0/1].
 - controller: inputs ``waypoints`` (abstract), ``measured_pose`` (3),
@@ -53,8 +55,9 @@ from pydrake.systems.framework import DiagramBuilder, PortDataType, System
 from pydrake.systems.primitives import RandomSource
 
 from diagrams.errors import ScenarioError
-from planning.maps import MapSpec
+from planning.maps import MapSpec, water_region
 from planning.planners import planner_names
+from systems.amphibious_plant import AmphibiousPlant
 from systems.ideal_sensor import IdealSensor
 from systems.ndi_sensor import NdiSensor
 from systems.planner_system import PlannerSystem
@@ -272,6 +275,11 @@ def _land_plant(section, build: BuildContext):
     return SymbolicLandPlant(section.sphere, section.jets, section.land, build.start_pose)
 
 
+def _amphibious_plant(section, build: BuildContext):
+    return AmphibiousPlant(section.sphere, section.jets, section.land, section.amphibious,
+                           water_region(build.map), build.start_pose)
+
+
 def _ndi_sensor(section, build: BuildContext):
     sensor = NdiSensor(section.ndi)
     period = section.ndi.period
@@ -293,8 +301,10 @@ def _los_controller(section, build: BuildContext):
     # holds without measurements).
     land = plant.kind == "land"
     speed_limit = plant.land.max_speed if land else math.inf
+    # An amphibious plant reports its mode: the controller takes each mode's speed from it.
+    land_speed_limit = plant.land.max_speed if plant.kind == "amphibious" else None
     return WaypointController(section.los, plant.sphere, plant.jets, speed_limit,
-                              coasting_plant=not land)
+                              coasting_plant=not land, land_speed_limit=land_speed_limit)
 
 
 def _no_current(section, build: BuildContext):
@@ -308,6 +318,7 @@ def _water_current(section, build: BuildContext):
 
 register_plant("water", _water_plant)
 register_plant("land", _land_plant)
+register_plant("amphibious", _amphibious_plant)
 register_sensor("ndi", _ndi_sensor)
 register_sensor("ideal", _ideal_sensor)
 register_controller("los", _los_controller)

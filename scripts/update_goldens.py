@@ -18,7 +18,8 @@ GOLDEN = ROOT / "tests" / "diagrams" / "goldens" / "summaries.json"
 KEYS = ("reached_goal", "collided", "time_to_goal_s", "final_position_error_m",
         "min_clearance_m", "hull_clearance_m", "planned_length_m", "travelled_length_m",
         "max_cross_track_error_m", "jet_saturation_fraction", "tracking_lost_s", "sim_time_s",
-        "planner", "plant", "sensor", "controller", "seed")
+        "planner", "plant", "sensor", "controller", "seed", "crossings",
+        "planned_travel_time_s", "time_on_land_s", "time_in_water_s")
 
 
 def main(argv=None) -> int:

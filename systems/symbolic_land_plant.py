@@ -54,6 +54,7 @@ class SymbolicLandPlant(SymbolicPlanarPlant):
         output_ports:
         - state
         - pose
+        - mode
 
     ``state`` (6) is (x, y, psi, u, v = 0, r). ``current`` and
     ``current_acceleration`` must be connected (any value; the crawler ignores
@@ -66,6 +67,8 @@ class SymbolicLandPlant(SymbolicPlanarPlant):
         land: gait limits and response.
         initial_pose: default (x, y, psi) [m, m, rad].
     """
+
+    MODE = 0.0  # land
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters, land: LandParameters,
                  initial_pose=(0.0, 0.0, 0.0)):

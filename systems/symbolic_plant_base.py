@@ -5,7 +5,12 @@ from __future__ import annotations
 import numpy as np
 from pydrake.symbolic import Variable
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    Demultiplexer,
+    Multiplexer,
+    SymbolicVectorSystem,
+)
 
 #: Inputs of every symbolic plant, in the order of its symbolic input vector.
 JET_INPUTS = 4  # commanded jet thrusts [N]
@@ -30,13 +35,15 @@ class SymbolicPlanarPlant(Diagram):
         output_ports:
         - state
         - pose
+        - mode
 
     ``jet_thrusts`` (4) are the commanded thrusts [N]; ``current`` (2) is the
     world-frame water velocity [m/s], ``current_acceleration`` (2) its time
     derivative [m/s^2]. Unlike the Python plants' optional ports, both must be
     connected (``MakeSimulationDiagram`` connects zero sources for still water or
     a steady current): a symbolic system cannot test whether an input is connected.
-    ``state`` (6) is (x, y, psi, u, v, r), ``pose`` (3) is (x, y, psi).
+    ``state`` (6) is (x, y, psi, u, v, r), ``pose`` (3) is (x, y, psi), ``mode`` (1)
+    the subclass's constant ``MODE`` (0 land, 1 water; a ``ConstantVectorSource``).
 
     The symbolic state holds the pose relative to ``initial_pose`` (a
     ``SymbolicVectorSystem`` starts at zero, so a default context then has the
@@ -51,6 +58,8 @@ class SymbolicPlanarPlant(Diagram):
             state_output 6.
         initial_pose: default (x, y, psi) [m, m, rad]; every other state starts at 0.
     """
+
+    MODE: float = 1.0  # the terrain the plant moves in: 0 land, 1 water (subclasses set it)
 
     def __init__(self, num_states: int, model, initial_pose=(0.0, 0.0, 0.0)):
         super().__init__()
@@ -82,6 +91,8 @@ class SymbolicPlanarPlant(Diagram):
         builder.ExportInput(mux.get_input_port(2), "current_acceleration")
         builder.ExportOutput(demux.get_output_port(0), "state")
         builder.ExportOutput(demux.get_output_port(1), "pose")
+        mode = builder.AddNamedSystem("mode", ConstantVectorSource([float(self.MODE)]))
+        builder.ExportOutput(mode.get_output_port(0), "mode")
         builder.BuildInto(self)
 
     def _rest(self, pose) -> np.ndarray:
@@ -103,6 +114,9 @@ class SymbolicPlanarPlant(Diagram):
 
     def get_pose_output_port(self):
         return self.get_output_port(1)
+
+    def get_mode_output_port(self):
+        return self.get_output_port(2)
 
     def dynamics_system(self) -> SymbolicVectorSystem:
         """The SymbolicVectorSystem inside (its context holds the continuous state)."""

@@ -69,6 +69,7 @@ class SymbolicWaterPlant(SymbolicPlanarPlant):
         output_ports:
         - state
         - pose
+        - mode
 
     ``current`` and ``current_acceleration`` must be connected (zero for still
     water); see
@@ -79,6 +80,8 @@ class SymbolicWaterPlant(SymbolicPlanarPlant):
         jets: jet geometry and limits.
         initial_pose: default (x, y, psi) [m, m, rad].
     """
+
+    MODE = 1.0  # water
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters,
                  initial_pose=(0.0, 0.0, 0.0)):

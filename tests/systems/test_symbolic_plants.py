@@ -85,7 +85,8 @@ def test_ports_and_default_pose(kind):
     assert plant.get_state_output_port().get_name() == "state"
     assert plant.get_state_output_port().size() == 6
     assert plant.get_pose_output_port().size() == 3
-    context = plant.CreateDefaultContext()  # starts at its initial pose, like the Python plants
+    context = plant.CreateDefaultContext()
+    assert plant.get_mode_output_port().Eval(context)[0] == (1.0 if kind == "water" else 0.0)  # starts at its initial pose, like the Python plants
     assert plant.get_pose_output_port().Eval(context) == pytest.approx(POSE)
     plant.set_pose(context, (1.0, 2.0, -0.5))
     assert plant.get_state_output_port().Eval(context) == pytest.approx(
