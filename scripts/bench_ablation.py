@@ -1,11 +1,12 @@
 """Benchmark of the parallel sweep: 100 closed-loop paper runs with 1 and with 2 workers.
 
-    python scripts/bench_ablation.py --out DIR [--runs 100] [--batched-ants]
+    python scripts/bench_ablation.py --out DIR [--runs 100] [--quick] [--batched-ants]
 
 Targets: 100 runs in at most 15 s with 2 workers, and a speed-up from 1 to
-2 workers of at least 1.7x. ``--batched-ants`` plans with ``planner.aco.batched``
-(planning is about a third of each run). Writes DIR/bench_ablation.json and
-prints a table. The machine is shared: the wall times move with its load.
+2 workers of at least 1.7x. ``--quick`` runs 10 instead. ``--batched-ants`` plans
+with ``planner.aco.batched``. Writes DIR/bench_ablation.json (with the median
+planning and simulation time of a run) and prints a table. The machine is
+shared: the wall times move with its load.
 """
 
 import json
@@ -22,12 +23,15 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="bench_ablation.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="bench_ablation.py", description=__doc__)
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--runs", type=positive_int, default=100, help="closed-loop runs (>= 1)")
+    parser.add_argument("--quick", action="store_true", help="10 runs (a smoke test)")
     parser.add_argument("--batched-ants", action="store_true",
                         help="plan with batched ants (planner.aco.batched: true)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.runs = 10
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     sweep_file = out / "bench-sweep.yaml"
@@ -42,11 +46,10 @@ def main(argv=None) -> int:
         log = folder / "runs.jsonl"
         if log.exists():
             log.unlink()
-        executor = local_executor(workers)
         t0 = time.perf_counter()
-        records = run_sweep(sweep, folder, executor, progress=False)
-        executor.shutdown(wait=True)
+        result = run_sweep(sweep, folder, lambda: local_executor(workers), progress=False)
         times[workers] = time.perf_counter() - t0
+        records = result.records
         assert len(records) == args.runs
         # Where a run's time goes (median over the runs): planning, simulation, the rest
         # (imports are done once per worker; building the diagram and the summary remain).

@@ -39,7 +39,7 @@ PLANNERS = ("dijkstra", "aco", "improved-aco", "visibility", "gcs")
 
 
 def main(argv=None) -> int:
-    parser = ArgumentParser(prog="bench_planning.py", description=__doc__.splitlines()[0])
+    parser = ArgumentParser(prog="bench_planning.py", description=__doc__)
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--small", action="store_true", help="a small suite (for tests)")
     parser.add_argument("--quick", action="store_true",
