@@ -176,7 +176,8 @@ def plan_figure(spec: MapSpec, graph: MaklinkGraph | None, cspace: Configuration
 def trajectory_figure(spec: MapSpec, waypoints: np.ndarray, trajectory: np.ndarray,
                       title: str = "", *, note: str = "", sensor: str = "",
                       occlusion_zones: Sequence = (), planning_space: ConfigurationSpace | None = None,
-                      hull_radius: float | None = None, instants: int = 5):
+                      hull_radius: float | None = None, instants: int = 5,
+                      order: Sequence[int] | None = None):
     """The map, the planned path, the driven trajectory and the valid measured points.
 
     Args:
@@ -191,9 +192,11 @@ def trajectory_figure(spec: MapSpec, waypoints: np.ndarray, trajectory: np.ndarr
             obstacles are drawn dashed), or None.
         hull_radius: the hull radius [m]: the robot's disc is drawn at ``instants``
             evenly spaced times, labelled with the time [s]; None for none.
+        order: a mission's visiting order; its targets are numbered by it.
     """
     fig, ax = new_map_axes(spec, size=4.6)
     draw_map(ax, spec, planning_space)
+    draw_targets(ax, spec.targets, order or None)
     if planning_space is not None and planning_space.map.robot_radius > 0:
         ax.fill([], [], facecolor="0.9", edgecolor="0.55", linestyle="--", lw=0.6,
                 label=f"planning map (+{planning_space.map.robot_radius:.2f} m)")

@@ -45,6 +45,7 @@ from planning.errors import MapError
 from planning.io import load_yaml, read_text
 from planning.maklink import build_maklink_graph
 from planning.maps import MapSpec, build_configuration_space, load_map, parse_map
+from planning.tour import ORDER_SOLVERS, TourParameters
 from systems.allocation import JetParameters
 from systems.amphibious import AmphibiousParameters
 from systems.guidance import ControllerParameters
@@ -72,6 +73,9 @@ class MapSection:
     free_links: Optional[list[list[list[float]]]] = None  # inline given MAKLINK links [m]
     ignore_free_links: bool = False  # build our own MAKLINK links even if the file gives some
     water: Optional[list[list[list[float]]]] = None  # inline water polygons [m]; none: all land
+    # Mission targets [[x, y], ...] [m], visited once each between start and goal; None:
+    # the map file's (if any); a list replaces them ([] makes a one-goal run).
+    targets: Optional[list[list[float]]] = None
 
 
 @dataclasses.dataclass
@@ -84,6 +88,10 @@ class PlannerSection:
     # still judged for the hull.
     plan_for_hull: bool = True
     aco: AcoParameters = dataclasses.field(default_factory=AcoParameters)  # ant colonies
+    # Order solver of a mission's targets (planning.tour.ORDER_SOLVERS); used only when
+    # the map has targets.
+    order: str = "improved-aco"
+    tour: TourParameters = dataclasses.field(default_factory=TourParameters)  # order colonies
 
 
 @dataclasses.dataclass
@@ -192,6 +200,10 @@ def validate(scenario: Scenario) -> Scenario:
         raise ScenarioError(f"simulator_config.target_realtime_rate: must be >= 0, "
                             f"got {c.target_realtime_rate}")
     s.planner.aco = _revalidate(s.planner.aco, "planner.aco")
+    if s.planner.order not in ORDER_SOLVERS:
+        raise ScenarioError(f"planner.order: unknown order solver {s.planner.order!r}; "
+                            f"choose from {', '.join(ORDER_SOLVERS)}")
+    s.planner.tour = _revalidate(s.planner.tour, "planner.tour")
     s.plant.sphere = _revalidate(s.plant.sphere, "plant.sphere")
     s.plant.jets = _revalidate(s.plant.jets, "plant.jets")
     s.plant.land = _revalidate(s.plant.land, "plant.land")
@@ -347,6 +359,8 @@ def resolve_map(section: MapSection, base: Path) -> MapSpec:
             changes["robot_radius"] = section.robot_radius
         if section.ignore_free_links:
             changes["free_links"] = None
+        if section.targets is not None:
+            changes["targets"] = section.targets
         return spec.with_changes(**changes) if changes else spec
     data: dict[str, Any] = {"bounds": section.bounds, "obstacles": section.obstacles,
                             "start": section.start, "goal": section.goal,
@@ -355,6 +369,8 @@ def resolve_map(section: MapSection, base: Path) -> MapSpec:
         data["free_links"] = section.free_links
     if section.water is not None:
         data["water"] = section.water
+    if section.targets:
+        data["targets"] = section.targets
     try:
         return parse_map(data, source="map")
     except MapError as e:
