@@ -54,7 +54,8 @@ import dataclasses
 import itertools
 import math
 import operator
-from typing import TYPE_CHECKING, Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -71,6 +72,10 @@ MAX_ANTS = 10_000
 MAX_ITERATIONS = 100_000
 #: Default division step of eq. 3 as a fraction of the larger side of the map's bounds.
 STEP_FRACTION = 0.025
+#: Local search modes of :class:`AcoParameters` (see :mod:`planning.local_search`).
+LOCAL_SEARCH_MODES = ("none", "best", "iteration")
+#: Upper limit of ``AcoParameters.routes``.
+MAX_ROUTES = 100
 
 
 @dataclasses.dataclass
@@ -99,6 +104,13 @@ class AcoParameters:
             None (the default) for ``STEP_FRACTION`` = 0.025 x the larger side of the
             map's bounds: 0.05 m on the paper's 2 m maps (so the reproduction is
             unchanged), 0.25 mm on a 1 cm map, 0.25 m on a 10 m one.
+        local_search: ``none`` (the paper), ``best`` (polish the final best walk to
+            the continuous optimum on its links) or ``iteration`` (polish each
+            iteration's best walk and deposit on the grid points nearest the
+            polished crossings). Ours; see :mod:`planning.local_search`.
+        routes: polish the k shortest network-graph routes (Yen) and run the colony
+            on the best; 1 is the Dijkstra route alone (the paper). Needs a local
+            search. Ours; 5 is the suggested value.
         batched: move the ants of one link together (ours; default False, the
             paper's order). All ants on a link choose from the pheromone as it
             stood when they reached it, and the local update (eq. 9) of a point
@@ -123,6 +135,8 @@ class AcoParameters:
     iterations: int = 100
     stall_iterations: int = 50
     step_length: float | None = None
+    local_search: str = "none"
+    routes: int = 1
     batched: bool = False
 
     def __post_init__(self) -> None:
@@ -155,6 +169,13 @@ class AcoParameters:
         integer("ants", 1, MAX_ANTS)
         integer("iterations", 1, MAX_ITERATIONS)
         integer("stall_iterations", 1, MAX_ITERATIONS)
+        if self.local_search not in LOCAL_SEARCH_MODES:
+            raise ParameterError(f"local_search: expected one of {', '.join(LOCAL_SEARCH_MODES)}, "
+                                 f"got {self.local_search!r}")
+        integer("routes", 1, MAX_ROUTES)
+        if self.routes > 1 and self.local_search == "none":
+            raise ParameterError(f"routes: {self.routes} routes are compared by their polished "
+                                 "length, so they need local_search best or iteration")
         if not isinstance(self.batched, bool):
             raise ParameterError(f"batched: expected true or false, got {self.batched!r}")
 
@@ -345,6 +366,8 @@ def optimise_route(
     improved: bool,
     seed: int | np.random.Generator = 0,
     cost: "TravelCost | None" = None,
+    elite: Callable[[list[float]], tuple[Sequence[float], float]] | None = None,
+    elite_weight: float = 1.0,
 ) -> AcoResult:
     """Optimise one point on each free link of ``route`` (Steps 1-13 of the paper).
 
@@ -360,9 +383,15 @@ def optimise_route(
             land-equivalent length (time x land speed, [m], so Q keeps its unit):
             eta = 1 / that cost of the step, and ``length``, ``history`` and the
             other lengths of the result are such equivalent lengths.
+        elite: local search of each iteration (ours, not the paper's): called with the
+            Gammas of the iteration's best walk, it returns the Gammas and length [m]
+            of an improved walk; the grid point nearest each of its Gammas then gets
+            the deposit of ``elite_weight`` ants of that length, Q / L (eq. 11), in the
+            same global update. None: the paper's update.
+        elite_weight: how many ants the elite walk deposits as.
 
     Returns:
-        The best walk found and its convergence history.
+        The best walk found on the grid and its convergence history.
     """
     p = parameters or AcoParameters()
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
@@ -416,6 +445,7 @@ def optimise_route(
     iteration_best: list[float] = []
     iteration_worst: list[float] = []
     stall = 0
+    best_elite = math.inf
     m = p.ants
     for t in range(1, p.iterations + 1):
         choice = np.zeros((m, d), dtype=int)
@@ -449,15 +479,24 @@ def optimise_route(
             best_length = float(lengths[kb])
             best_choice = choice[kb].copy()
             best_iteration = t
-            stall = 0
+            stall = 0 if elite is None else stall + 1
         else:
             stall += 1
         history.append(best_length)
 
         rho_g = evaporation_schedule(p.rho, t, p.iterations) if improved else p.rho
         deposit = p.q / lengths
+        if elite is not None:
+            # With a local search the best solution is the best polished walk: the
+            # Step 13 stall rule watches it instead of the grid walk.
+            elite_gammas, elite_length = elite([float(gammas[i][choice[kb, i]]) for i in range(d)])
+            elite_points = [min(n, max(0, int(round(g * n)))) for g, n in zip(elite_gammas, counts)]
+            if elite_length < best_elite - 1e-12:
+                best_elite, stall = float(elite_length), 0
         for i in range(d):
             delta_tau = np.bincount(choice[:, i], weights=deposit, minlength=len(tau[i]))
+            if elite is not None:
+                delta_tau[elite_points[i]] += elite_weight * p.q / elite_length
             tau[i] *= 1.0 - rho_g  # eqs. 10 / 13
             tau[i] += rho_g * delta_tau
             if improved:

@@ -241,6 +241,13 @@ class LegPlanner:
             route, _ = planners.dijkstra_route(graph)
             if self.planner == "dijkstra":
                 path = graph.nodes[[graph.start_node, *route, graph.goal_node]]
+            elif self._parameters.local_search != "none":
+                from planning.local_search import optimise_with_local_search
+
+                polished = optimise_with_local_search(
+                    graph, self._parameters, improved=(self.planner == "improved-aco"), seed=seed,
+                    cost=self.travel)
+                return np.asarray(polished.path, dtype=float), [k + 1 for k in polished.route]
             else:
                 from planning.aco import optimise_route
 
