@@ -109,7 +109,9 @@ def output_folder(path: str | os.PathLike, flag: str = "--out") -> Path:
 
 
 def _terminate(signum, frame) -> NoReturn:
-    raise KeyboardInterrupt("terminated (SIGTERM)")
+    # The same wording as Ctrl-C, so the one line reads alike whenever the signal lands
+    # (during the imports, the simulation or the writing of files).
+    raise KeyboardInterrupt("interrupted (SIGTERM)")
 
 
 def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> NoReturn:

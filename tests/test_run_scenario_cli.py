@@ -173,7 +173,9 @@ def test_interrupt_exits_130_with_one_line(tmp_path, sig):
         [sys.executable, str(ROOT / "scripts" / "run_scenario.py"), str(WATER), "--out",
          str(tmp_path), "--scenario_text", "{simulation_duration: 2000, planner: {kind: dijkstra},"
          " plant: {jets: {max_thrust: 0.001}}}"], stderr=subprocess.PIPE, text=True, cwd=ROOT)
-    time.sleep(4.0)
+    # Under load the signal may land while pydrake is still importing: the line must say
+    # "interrupted" wherever it lands.
+    time.sleep(5.0)
     process.send_signal(sig)
     try:
         _, err = process.communicate(timeout=30)
