@@ -12,7 +12,7 @@ from pydrake.systems.framework import LeafSystem
 
 import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
 from planning.cost import RobotSpeeds, TravelCost
-from planning.errors import PlanningError
+from planning.errors import NoPathError, PlanningError
 from planning.maps import MapSpec
 from planning.planners import PlanResult, plan, planner_names
 from planning.tour import EXACT_LIMIT, ORDER_SOLVERS, TourParameters
@@ -109,9 +109,20 @@ class PlannerSystem(LeafSystem):
         options = self._aco_options if self._planner in ("aco", "improved-aco") else None
         mission = bool(self._spec.targets)
         tour = dataclasses.asdict(self._tour_options) if mission else None
-        result = plan(self._spec, self._planner, seed=self.seed(context), aco_options=options,
-                      cost=self._cost, order=self._order if mission else None,
-                      tour_options=tour)
+        try:
+            result = plan(self._spec, self._planner, seed=self.seed(context), aco_options=options,
+                          cost=self._cost, order=self._order if mission else None,
+                          tour_options=tour)
+        except NoPathError as e:
+            if self._spec.robot_radius <= 0:
+                raise
+            # Say which radius closed the gaps (in a scenario: the map's robot_radius, raised
+            # to the hull's by planner.plan_for_hull, plus planner.safety_margin).
+            raise NoPathError(
+                f"{e} once the obstacles are inflated by {self._spec.robot_radius:.3g} m "
+                "(robot radius, or the hull's with planner.plan_for_hull, plus "
+                "planner.safety_margin); try a smaller planner.safety_margin, "
+                "planner.plan_for_hull: false or a wider map") from None
         result.graph = None  # keep the state small and copyable
         state.get_mutable_abstract_state(self._plan_index).set_value(result)
 
