@@ -114,6 +114,14 @@ class JetAllocator:
         self._moment_cap = 2.0 * float(np.sum(np.abs(self.B[2])))
         null = vt[-1] if vt[-1].sum() >= 0 else -vt[-1]
         self.null = tuple(map(float, null))  # unit null direction n of B
+        # Step 1 in closed form: the pure yaw moments the jets can make form an interval
+        # [down, up] that scales with T_max, so s = min(1, limit / N). Found once by the LP
+        # with T_max = 1 and a moment far beyond reach.
+        probe = 1e6
+        self._yaw_up = self._largest_fraction(
+            (0.0, 0.0, 0.0, 0.0), self._particular(0.0, 0.0, probe), 1.0)[0] * probe
+        self._yaw_down = -self._largest_fraction(
+            (0.0, 0.0, 0.0, 0.0), self._particular(0.0, 0.0, -probe), 1.0)[0] * probe
 
     def _particular(self, w0: float, w1: float, w2: float) -> list[float]:
         return [a * w0 + b * w1 + c * w2 for a, b, c in self._pinv]
@@ -152,6 +160,13 @@ class JetAllocator:
         Raises:
             ValueError: for a non-finite wrench, or max_thrust not finite and > 0.
         """
+        return self._allocate(wrench, max_thrust, closed_form_yaw=True)
+
+    def allocate_by_lp(self, wrench, max_thrust: float) -> np.ndarray:
+        """:meth:`allocate` with step 1 solved by the LP too (the reference the tests use)."""
+        return self._allocate(wrench, max_thrust, closed_form_yaw=False)
+
+    def _allocate(self, wrench, max_thrust: float, closed_form_yaw: bool) -> np.ndarray:
         x, y, n = float(wrench[0]), float(wrench[1]), float(wrench[2])
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(n)):
             raise ValueError(f"allocation: the wrench (X, Y, N) must be finite, got "
@@ -172,7 +187,14 @@ class JetAllocator:
         n = math.copysign(self._moment_cap, n) if abs(n) > self._moment_cap * max_thrust \
             else n / max_thrust
         turn = self._particular(0.0, 0.0, n)
-        s, _, _ = self._largest_fraction((0.0, 0.0, 0.0, 0.0), turn, 1.0)
+        if not closed_form_yaw:
+            s, _, _ = self._largest_fraction((0.0, 0.0, 0.0, 0.0), turn, 1.0)
+        elif n > 0:  # step 1 in closed form (in units of T_max): s = min(1, limit / N)
+            s = 1.0 if n <= self._yaw_up else self._yaw_up / n
+        elif n < 0:
+            s = 1.0 if n >= self._yaw_down else self._yaw_down / n
+        else:
+            s = 1.0
         a = [s * t for t in turn]
         b = self._particular(x, y, 0.0)
         lam, mu_low, mu_high = self._largest_fraction(a, b, 1.0)

@@ -7,13 +7,13 @@ import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue, Value
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
 
 from systems.allocation import JetAllocator, JetParameters, allocation_matrix
 from systems.guidance import (
     ControllerParameters,
     advance_waypoint,
-    alpha_beta_update,
+    alpha_beta_step,
     corner_speed,
     desired_speed,
     heading_for_force,
@@ -27,6 +27,7 @@ from systems.hydrodynamics import SphereParameters, surge_drag
 #: Estimator state: x, y, psi, x_dot, y_dot, psi_dot, initialised flag, time since the
 #: last valid sample [s].
 _ESTIMATE_SIZE = 8
+_IDLE = (0.0, 0.0, 0.0, 0.0)
 
 
 class WaypointController(LeafSystem):
@@ -45,7 +46,10 @@ class WaypointController(LeafSystem):
     After ``max_dead_reckoning`` seconds without a valid sample it holds: it
     brakes to rest (in water against the velocity its model predicts, on land by
     stopping the gait) and then commands zero thrust; the first valid sample
-    restarts the estimate from the measurement and the run resumes.
+    restarts the estimate from the measurement and the run resumes. Once the goal
+    is reached, every update returns ``EventStatus.ReachedTermination``, so a
+    Simulator stops at that tick (``diagrams.simulation.run`` needs no per-step
+    monitor).
 
     Multi-target missions: the optional ``target_flags`` input marks the waypoints
     that are targets. The active waypoint never moves past the next unreached
@@ -94,6 +98,9 @@ class WaypointController(LeafSystem):
             in water) and whether the robot coasts (in water) or stops (on land).
             None: the ``mode`` input is ignored.
     """
+
+    #: Its update event stops a Simulator at the goal (diagrams.simulation.run needs no monitor).
+    STOPS_AT_GOAL = True
 
     def __init__(self, parameters: ControllerParameters, sphere: SphereParameters,
                  jets: JetParameters, speed_limit: float = math.inf,
@@ -174,7 +181,7 @@ class WaypointController(LeafSystem):
         waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float)
         value.set_value([(float(x), float(y)) for x, y in waypoints.reshape(-1, 2)])
 
-    def _brake(self, estimate: np.ndarray) -> np.ndarray:
+    def _brake(self, estimate: list[float]) -> np.ndarray:
         """Jet thrusts that brake a coasting robot without measurements; updates the estimate.
 
         The force opposes the predicted world velocity (the velocity loop with a zero
@@ -184,24 +191,27 @@ class WaypointController(LeafSystem):
         there). Below ``stop_speed`` the prediction is rest and the jets stop.
         """
         p = self._p
-        psi, vx, vy = float(estimate[2]), float(estimate[3]), float(estimate[4])
+        psi, vx, vy = estimate[2], estimate[3], estimate[4]
         estimate[5] = 0.0
         speed = math.hypot(vx, vy)
         if speed <= p.stop_speed:
-            estimate[3:5] = 0.0
+            estimate[3:5] = [0.0, 0.0]
             return np.zeros(4)
         fx, fy = -p.velocity_kp * vx, -p.velocity_kp * vy
         c, s_ = math.cos(psi), math.sin(psi)
         thrusts = self._allocator.allocate((c * fx + s_ * fy, -s_ * fx + c * fy, 0.0),
                                            self._jets.max_thrust)
-        bx, by, _ = self._allocator.B @ thrusts
+        bx, by, _ = (self._allocator.B @ thrusts).tolist()
         drag = self._drag(speed) / speed
         inertia = self._sphere.mass + self._sphere.added_mass
         estimate[3] = vx + p.period * (c * bx - s_ * by - drag * vx) / inertia
         estimate[4] = vy + p.period * (s_ * bx + c * by - drag * vy) / inertia
         return thrusts
 
-    def _update(self, context, discrete_state) -> None:
+    def _update(self, context, discrete_state):
+        # Plain Python floats throughout (the state and inputs as lists): the simulator
+        # calls this 50 times a simulated second, and numpy's per-call overhead on
+        # 3-vectors would dominate. The arithmetic is the same, element by element.
         p = self._p
         coasting = self._coasting_plant
         if self._p_land is not None and self._mode_port.HasValue(context):
@@ -209,35 +219,32 @@ class WaypointController(LeafSystem):
             p = self._p_land if on_land else self._p
             coasting = not on_land
         path = self._path_cache.Eval(context)
-        measured = np.asarray(self._pose_port.Eval(context), dtype=float)
-        valid = bool(self._valid_port.Eval(context)[0] > 0.5)
-        estimate = context.get_discrete_state(self._estimate_index).get_value().copy()
-        index, reached = context.get_discrete_state(self._status_index).get_value()
+        measured = self._pose_port.Eval(context).tolist()
+        valid = self._valid_port.Eval(context)[0] > 0.5
+        state = context.get_discrete_state()
+        estimate = state.get_value(self._estimate_index).tolist()
+        index, reached = state.get_value(self._status_index).tolist()
         index = int(index)
-        mission = context.get_discrete_state(self._mission_index).get_value().copy()
+        mission = state.get_value(self._mission_index).tolist()
 
         holding = estimate[7] > p.max_dead_reckoning  # before this sample
         since = estimate[7] + p.period  # time since the last valid sample [s]
         estimate[7] = 0.0 if valid else estimate[7] + p.period
         if estimate[6] < 0.5 or (holding and valid):  # (re)start from the measurement
             if valid:
-                estimate[:3] = measured
-                estimate[3:6] = 0.0
-                estimate[6] = 1.0
+                estimate[:7] = [*measured, 0.0, 0.0, 0.0, 1.0]
         else:
-            pose, rate = alpha_beta_update(estimate[:3], estimate[3:6], measured, valid,
-                                           p.period, p.estimator_alpha, p.estimator_beta,
-                                           since)
-            estimate[:3], estimate[3:6] = pose, rate
+            estimate[:6] = alpha_beta_step(estimate[:6], measured, valid, p.period,
+                                           p.estimator_alpha, p.estimator_beta, since)
 
-        thrusts = np.zeros(4)
+        thrusts = _IDLE
         if estimate[7] > p.max_dead_reckoning:  # tracking lost too long: hold
             if coasting and estimate[6] > 0.5:
                 thrusts = self._brake(estimate)
             else:
-                estimate[3:6] = 0.0
+                estimate[3:6] = [0.0, 0.0, 0.0]
         elif estimate[6] > 0.5 and len(path) >= 2 and reached < 0.5:
-            x, y, psi, vx, vy, r = map(float, estimate[:6])
+            x, y, psi, vx, vy, r = estimate[:6]
             position = (x, y)
             speed = math.hypot(vx, vy)
             targets = self._targets_cache.Eval(context)
@@ -321,8 +328,11 @@ class WaypointController(LeafSystem):
                     p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * r,
                 )
                 thrusts = self._allocator.allocate(wrench, self._jets.max_thrust)
-            mission = np.array([float(count), dwell])
-        discrete_state.get_mutable_vector(self._estimate_index).SetFromVector(estimate)
-        discrete_state.get_mutable_vector(self._status_index).SetFromVector([index, reached])
-        discrete_state.get_mutable_vector(self._thrust_index).SetFromVector(thrusts)
-        discrete_state.get_mutable_vector(self._mission_index).SetFromVector(mission)
+            mission = (float(count), dwell)
+        discrete_state.get_mutable_value(self._estimate_index)[:] = estimate
+        discrete_state.get_mutable_value(self._status_index)[:] = (index, reached)
+        discrete_state.get_mutable_value(self._thrust_index)[:] = thrusts
+        discrete_state.get_mutable_value(self._mission_index)[:] = mission
+        if reached > 0.5:
+            return EventStatus.ReachedTermination(self, "goal reached")
+        return None
