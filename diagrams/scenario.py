@@ -209,7 +209,7 @@ def validate(scenario: Scenario) -> Scenario:
     return s
 
 
-_INLINE_MAP_FIELDS = ("bounds", "obstacles", "start", "goal", "free_links")
+_INLINE_MAP_FIELDS = ("bounds", "obstacles", "start", "goal", "free_links", "water")
 
 
 def _check_map_section(m: MapSection) -> None:

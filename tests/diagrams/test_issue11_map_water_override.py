@@ -1,35 +1,29 @@
 """Issue 11 (tester): ``map.water`` next to ``map.file`` must not be silently ignored.
 
-A scenario that gives a map file and inline water polygons (to flood part of an existing
-map) got the file's water only: the inline polygons were dropped without a word, and
-malformed ones were not even checked. They now replace the file's water, validated like
-a map file's (an error names ``map.water[k]``).
+The scenario rule is "``map.file`` or the inline fields, never both" (README), enforced
+so that a file's fields never silently win. ``map.water`` was added as an inline field
+but not to that check: a scenario giving a map file and inline water polygons ran with
+the file's water only (or none), the inline polygons dropped without a word and not
+even validated. It is now refused like the other inline fields, naming ``map.water``.
 """
 
 from pathlib import Path
 
 import pytest
 
-from diagrams.scenario import MapSection, resolve_map
-from planning.errors import MapError
+from diagrams.scenario import ScenarioError, load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
-POND = [[[0.2, 0.2], [0.8, 0.2], [0.8, 0.8], [0.2, 0.8]]]
+POND = "[[[0.2, 0.2], [0.8, 0.2], [0.8, 0.8], [0.2, 0.8]]]"
 
 
-def test_inline_water_overrides_the_map_files_water():
-    spec = resolve_map(MapSection(file="data/maps/textbook-map.yaml", water=POND), ROOT)
-    assert [[list(v) for v in p] for p in spec.water] == POND
-    beach = resolve_map(MapSection(file="data/maps/amphibious-beach.yaml", water=POND), ROOT)
-    assert [[list(v) for v in p] for p in beach.water] == POND
+@pytest.mark.parametrize("scenario", ["paper-experiment-land.yaml", "amphibious-beach.yaml"])
+def test_inline_water_next_to_a_map_file_is_refused(scenario):
+    with pytest.raises(ScenarioError, match=r"^map\.water: map\.file .* would be ignored"):
+        load_scenario(ROOT / "scenarios" / scenario, f"map: {{water: {POND}}}")
 
 
-def test_bad_inline_water_next_to_a_file_names_the_field():
-    with pytest.raises(MapError, match=r"^map\.water\[0\]: a polygon needs at least 3"):
-        resolve_map(MapSection(file="data/maps/textbook-map.yaml",
-                               water=[[[0.0, 0.0], [1.0, 1.0]]]), ROOT)
-
-
-def test_no_inline_water_keeps_the_files():
-    spec = resolve_map(MapSection(file="data/maps/amphibious-beach.yaml"), ROOT)
-    assert len(spec.water) == 1 and spec.water[0][0] == (0.0, 1.35)
+def test_inline_water_with_inline_fields_is_used():
+    sc, base = load_scenario(None, "map: {bounds: [0, 0, 2, 2], obstacles: [], start: [0.3, 0.3], "
+                             f"goal: [1.5, 1.5], water: {POND}}}")
+    assert sc.map.water == [[[0.2, 0.2], [0.8, 0.2], [0.8, 0.8], [0.2, 0.8]]]
