@@ -38,6 +38,9 @@ PATH_STYLES = {
     "improved-aco": dict(color="tab:red", linestyle="-", linewidth=1.8),
     "visibility": dict(color="black", linestyle=":", linewidth=1.4),
     "gcs": dict(color="tab:green", linestyle="-.", linewidth=1.4),
+    # An ant colony with local search: its grid walk and the polished walk.
+    "grid walk": dict(color="tab:blue", linestyle="--", linewidth=1.2, marker="o", markersize=2.5),
+    "polished": dict(color="tab:red", linestyle="-", linewidth=1.8),
 }
 
 
@@ -176,7 +179,8 @@ def plan_figure(spec: MapSpec, graph: MaklinkGraph | None, cspace: Configuration
 def trajectory_figure(spec: MapSpec, waypoints: np.ndarray, trajectory: np.ndarray,
                       title: str = "", *, note: str = "", sensor: str = "",
                       occlusion_zones: Sequence = (), planning_space: ConfigurationSpace | None = None,
-                      hull_radius: float | None = None, instants: int = 5):
+                      hull_radius: float | None = None, instants: int = 5,
+                      order: Sequence[int] | None = None):
     """The map, the planned path, the driven trajectory and the valid measured points.
 
     Args:
@@ -191,9 +195,11 @@ def trajectory_figure(spec: MapSpec, waypoints: np.ndarray, trajectory: np.ndarr
             obstacles are drawn dashed), or None.
         hull_radius: the hull radius [m]: the robot's disc is drawn at ``instants``
             evenly spaced times, labelled with the time [s]; None for none.
+        order: a mission's visiting order; its targets are numbered by it.
     """
     fig, ax = new_map_axes(spec, size=4.6)
     draw_map(ax, spec, planning_space)
+    draw_targets(ax, spec.targets, order or None)
     if planning_space is not None and planning_space.map.robot_radius > 0:
         ax.fill([], [], facecolor="0.9", edgecolor="0.55", linestyle="--", lw=0.6,
                 label=f"planning map (+{planning_space.map.robot_radius:.2f} m)")
@@ -266,11 +272,11 @@ def timeseries_figure(trajectory: np.ndarray, cross_track: np.ndarray, title: st
 
 def ratio_figure(results: dict, planners: Sequence[str]):
     """Box plots of path length / exact optimum per planner over a benchmark suite."""
-    fig, ax = plt.subplots(figsize=(5.0, 3.2))
+    fig, ax = plt.subplots(figsize=(max(5.0, 0.75 * len(planners)), 3.2))
     data = [[run["ratio"] for r in results.values() for run in r["planners"].get(p, [])
              if run["success"]] for p in planners]
     ax.boxplot(data, showfliers=True)
-    ax.set_xticks(range(1, len(planners) + 1), planners)
+    ax.set_xticks(range(1, len(planners) + 1), planners, rotation=30, ha="right")
     ax.set_ylabel("length / exact optimum [-]")
     ax.axhline(1.0, color="black", linestyle=":", linewidth=1)
     ax.grid(True, axis="y", alpha=0.3)

@@ -13,10 +13,19 @@ from planning.errors import PlanningError
 from planning.maklink import build_maklink_graph
 from planning.maps import MapSpec, build_configuration_space, path_clearance, path_collides
 from planning.planners import dijkstra_route, plan
+from planning.polish import polish
 from planning.random_maps import random_map
 from planning.reproduction import stage_times
 
-SEEDED = ("aco", "improved-aco")
+#: Benchmark rows that are a planner with options: name -> (planner, ant colony options).
+VARIANTS = {
+    "aco+ls": ("aco", {"local_search": "iteration"}),
+    "improved-aco+ls": ("improved-aco", {"local_search": "iteration"}),
+    "improved-aco+ls+routes": ("improved-aco", {"local_search": "iteration", "routes": 5}),
+}
+#: The paper's colonies (the long-route study runs these).
+COLONIES = ("aco", "improved-aco")
+SEEDED = (*COLONIES, *VARIANTS)
 
 
 def random_suite(counts=(5, 10, 20, 30, 40), seeds=(0, 1, 2), radii=(0.0, 0.03)
@@ -33,46 +42,18 @@ def random_suite(counts=(5, 10, 20, 30, 40), seeds=(0, 1, 2), radii=(0.0, 0.03)
     return suite
 
 
-def route_optimum(graph, route: list[int], sweeps: int = 500) -> tuple[np.ndarray, float]:
+def route_optimum(graph, route: list[int]) -> tuple[np.ndarray, float]:
     """The shortest walk S -> P_1(Gamma_1) -> ... -> P_d(Gamma_d) -> T with Gamma_i in [0, 1].
 
     This is what a perfect optimiser of the paper's solution space (one point
-    anywhere on each link of the Dijkstra route) would reach: the length is
-    convex in the Gammas, so coordinate descent, each coordinate minimised by
-    ternary search, converges to the optimum. Returns (path [m], length [m]).
+    anywhere on each link of the Dijkstra route) would reach: the polish of
+    :mod:`planning.polish` (the exact funnel; convex descent where the route only
+    touches a link). Returns (path [m], length [m]).
     """
     start = np.asarray(graph.nodes[graph.start_node], dtype=float)
     goal = np.asarray(graph.nodes[graph.goal_node], dtype=float)
-    links = [graph.links[k] for k in route]
-    p0 = np.array([link.p0 for link in links]).reshape(-1, 2)
-    d = np.array([np.subtract(link.p1, link.p0) for link in links]).reshape(-1, 2)
-    gamma = np.full(len(links), 0.5)
-
-    def point(i: int, g: float) -> np.ndarray:
-        return p0[i] + g * d[i]
-
-    def total() -> float:
-        pts = np.vstack([start, p0 + gamma[:, None] * d, goal])
-        return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
-
-    best = total()
-    for _ in range(sweeps):
-        for i in range(len(links)):
-            a = start if i == 0 else point(i - 1, gamma[i - 1])
-            b = goal if i == len(links) - 1 else point(i + 1, gamma[i + 1])
-            lo, hi = 0.0, 1.0
-            for _ in range(60):  # ternary search on a convex function of one variable
-                m1, m2 = lo + (hi - lo) / 3, hi - (hi - lo) / 3
-                f1 = np.linalg.norm(point(i, m1) - a) + np.linalg.norm(point(i, m1) - b)
-                f2 = np.linalg.norm(point(i, m2) - a) + np.linalg.norm(point(i, m2) - b)
-                lo, hi = (lo, m2) if f1 <= f2 else (m1, hi)
-            gamma[i] = 0.5 * (lo + hi)
-        length = total()
-        if best - length < 1e-12:
-            best = min(best, length)
-            break
-        best = length
-    return np.vstack([start, p0 + gamma[:, None] * d, goal]), best
+    polished = polish([graph.links[k] for k in route], start, goal)
+    return polished.path, polished.length
 
 
 def evaluate(spec: MapSpec, planners, aco_seeds: int) -> dict[str, Any]:
@@ -92,15 +73,20 @@ def evaluate(spec: MapSpec, planners, aco_seeds: int) -> dict[str, Any]:
     for name in planners:
         runs = []
         for seed in range(aco_seeds if name in SEEDED else 1):
+            planner, options = VARIANTS.get(name, (name, None))
             try:
-                r = plan(spec, name, seed=seed)
+                r = plan(spec, planner, seed=seed, aco_options=options)
             except PlanningError as e:
                 runs.append({"success": False, "collision_free": False, "error": str(e)})
                 continue
             free = (not path_collides(spec, r.path, tolerance=1e-6)
                     and path_clearance(spec, r.path) >= spec.robot_radius - 1e-4)
-            runs.append({"success": True, "collision_free": bool(free), "length_m": r.length,
-                         "ratio": r.length / exact, "time_s": r.time_s})
+            run = {"success": True, "collision_free": bool(free), "length_m": r.length,
+                   "ratio": r.length / exact, "time_s": r.time_s}
+            if r.length_before_polish is not None:
+                run["length_before_polish_m"] = r.length_before_polish
+                run["ratio_before_polish"] = r.length_before_polish / exact
+            runs.append(run)
         out["planners"][name] = runs
     return out
 
@@ -111,7 +97,10 @@ def summarise_planner(results: dict[str, dict[str, Any]], name: str) -> dict[str
     ok = [run for run in runs if run["success"]]
     ratios = np.array([run["ratio"] for run in ok]) if ok else np.array([math.nan])
     times = np.array([run["time_s"] for run in ok]) if ok else np.array([math.nan])
+    before = [run["ratio_before_polish"] for run in ok if "ratio_before_polish" in run]
+    extra = {"ratio_before_polish_median": float(np.median(before))} if before else {}
     return {
+        **extra,
         "runs": len(runs),
         "success_rate": len(ok) / len(runs) if runs else math.nan,
         "collision_free_rate": sum(run["collision_free"] for run in runs) / len(runs)
@@ -182,7 +171,7 @@ def long_routes(counts=(100, 200), seeds=(0, 1, 2), aco_seeds=3) -> list[dict[st
             dijkstra = plan(spec, "dijkstra")
             row = {"map": f"n{n}-s{seed}", "route_links": len(dijkstra.route),
                    "dijkstra_ratio": dijkstra.length / exact}
-            for name in SEEDED:
+            for name in COLONIES:
                 for label, options in (("relative", {}), ("fixed_0.05", {"step_length": 0.05})):
                     runs = [plan(spec, name, seed=k, aco_options=options) for k in range(aco_seeds)]
                     row[f"{name}_{label}_ratio"] = float(np.median([r.length / exact for r in runs]))
@@ -194,12 +183,12 @@ def long_routes(counts=(100, 200), seeds=(0, 1, 2), aco_seeds=3) -> list[dict[st
 def long_routes_markdown(rows: list[dict[str, Any]]) -> str:
     """A table of :func:`long_routes`."""
     head = ["map", "route links", "dijkstra / exact"]
-    for name in SEEDED:
+    for name in COLONIES:
         head += [f"{name} / exact (relative step)", f"{name} / exact (0.05 m step)"]
     lines = ["| " + " | ".join(head) + " |", "|---|" + "---:|" * (len(head) - 1)]
     for r in rows:
         cells = [r["map"], str(r["route_links"]), f"{r['dijkstra_ratio']:.4f}"]
-        for name in SEEDED:
+        for name in COLONIES:
             for label in ("relative", "fixed_0.05"):
                 cells.append(f"{r[f'{name}_{label}_ratio']:.4f} "
                              f"({r[f'{name}_{label}_never_improved']} never improved)")
@@ -252,6 +241,12 @@ def markdown(summary: dict[str, dict[str, float]], scale: dict[str, Any] | None,
                      f"{s['collision_free_rate']:.3f} | {s['ratio_median']:.4f} | "
                      f"{s['ratio_p95']:.4f} | {s['ratio_max']:.4f} | {s['time_median_ms']:.1f} | "
                      f"{s['time_p95_ms']:.1f} |")
+    polished = {n: s for n, s in summary.items() if "ratio_before_polish_median" in s}
+    if polished:
+        lines += ["", "Local search, median ratio to exact of the colony's grid walk before the "
+                  "polish -> after: " + ", ".join(
+                      f"{n} {s['ratio_before_polish_median']:.4f} -> {s['ratio_median']:.4f}"
+                      for n, s in polished.items()) + "."]
     if corridor:
         lines += ["", f"Dijkstra corridor (best point on every link of the Dijkstra route) / exact, "
                   f"over {corridor['maps']} maps: median {corridor['corridor_ratio_median']:.4f}, "

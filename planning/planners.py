@@ -96,6 +96,12 @@ class PlanResult:
         target_waypoints: index in ``path`` of each target's waypoint, in visiting order
             (empty without targets).
         order_history: best-so-far mission cost per iteration of an order colony, else None.
+        local_search: the ant colonies' local search mode (``none``, ``best``,
+            ``iteration``), else None.
+        length_before_polish: with a local search, the colony's grid walk length [m].
+        path_before_polish: with a local search, the colony's grid walk [m].
+        route_candidates: with a local search, the routes compared, best first:
+            (1-based link numbers, polished length [m]).
         travel_time_s: planned travel time of the path under the cost model [s]
             (with no water, length / land speed).
         crossings: number of shoreline crossings of the path.
@@ -118,6 +124,10 @@ class PlanResult:
     legs: list | None = None
     target_waypoints: list[int] = dataclasses.field(default_factory=list)
     order_history: list[float] | None = None
+    local_search: str | None = None
+    length_before_polish: float | None = None
+    path_before_polish: np.ndarray | None = None
+    route_candidates: list[tuple[list[int], float]] | None = None
 
     travel_time_s: float = float("nan")
     crossings: int = 0
@@ -154,6 +164,11 @@ class PlanResult:
                              "route": list(leg.route)} for leg in self.legs]
             if self.order_history is not None:
                 data["order_history"] = list(self.order_history)
+        if self.local_search not in (None, "none"):
+            data["local_search"] = self.local_search
+            data["length_before_polish"] = self.length_before_polish
+            data["route_candidates"] = [{"route": list(r), "polished_length": float(v)}
+                                        for r, v in self.route_candidates or []]
         return data
 
 
@@ -199,9 +214,9 @@ def plan(
     if cost is None:
         cost = TravelCost.for_map(spec)
     if spec.targets or order is not None:
-        # The legs are planned by length for now; the travel time is reported.
         result = plan_mission_result(spec, planner, order=order or "improved-aco", seed=seed,
-                                     aco_options=aco_options, tour_options=tour_options)
+                                     aco_options=aco_options, tour_options=tour_options,
+                                     cost=cost)
     else:
         result = _plan(spec, planner, seed, aco_options, cost, t0)
     result.travel_time_s = float(cost.path_time(result.path))
@@ -247,6 +262,27 @@ def _plan(spec, planner, seed, aco_options, cost: TravelCost, t0: float) -> Plan
     from planning.aco import AcoParameters, optimise_route
 
     parameters = AcoParameters.from_options(aco_options or {})
+    if parameters.local_search != "none":
+        from planning.local_search import optimise_with_local_search
+
+        # Uniform cost: lengths [m], the exact funnel. With water: travel times [s],
+        # polished by descent; the lengths reported are then the paths' lengths.
+        ls = optimise_with_local_search(graph, parameters, improved=(planner == "improved-aco"),
+                                        seed=seed, cost=None if cost.uniform else cost)
+        history, iteration_best = ls.colony.history, ls.colony.iteration_best
+        if not cost.uniform:
+            history = [h / cost.land_speed for h in history]
+            iteration_best = [h / cost.land_speed for h in iteration_best]
+        return PlanResult(
+            planner, ls.path, ls.length if cost.uniform else _length(ls.path),
+            [k + 1 for k in ls.route], time.perf_counter() - t0,
+            history=history, iteration_best=iteration_best,
+            best_iteration=ls.colony.best_iteration, gammas=ls.gammas, graph=graph,
+            local_search=parameters.local_search,
+            length_before_polish=ls.colony.length if cost.uniform else _length(ls.colony.path),
+            path_before_polish=ls.colony.path,
+            route_candidates=[([k + 1 for k in c.route], c.polished.length)
+                              for c in ls.candidates])
     result = optimise_route(
         graph, route, parameters, improved=(planner == "improved-aco"), seed=seed, cost=cost
     )
@@ -272,13 +308,14 @@ def _plan(spec, planner, seed, aco_options, cost: TravelCost, t0: float) -> Plan
 
 def plan_mission_result(spec: MapSpec, planner: str, *, order: str, seed: int = 0,
                         aco_options: dict[str, Any] | None = None,
-                        tour_options: dict[str, Any] | None = None) -> PlanResult:
+                        tour_options: dict[str, Any] | None = None,
+                        cost: TravelCost | None = None) -> PlanResult:
     """A mission (:func:`planning.mission.plan_mission`) as a :class:`PlanResult`."""
     from planning.mission import plan_mission
 
     options = aco_options if planner not in ("dijkstra", "visibility") else None
     mission = plan_mission(spec, planner, order=order, seed=seed, aco_options=options,
-                           tour_options=tour_options)
+                           tour_options=tour_options, cost=cost)
     route = [k for leg in mission.legs for k in leg.route]
     return PlanResult(
         planner,

@@ -2,12 +2,14 @@
 
     python scripts/plan.py MAP.yaml --planner {dijkstra,visibility,aco,improved-aco,gcs}
         [--order {given,nearest,aco,improved-aco,exact}]
-        [--seed N] [--iterations N] [--ants N] [--json] [--plot FILE.png|.pdf|.svg]
+        [--seed N] [--iterations N] [--ants N] [--local-search {none,best,iteration}]
+        [--routes [K]] [--json] [--plot FILE.png|.pdf|.svg]
         [--land-speed M_PER_S] [--water-speed M_PER_S] [--crossing-time S]
 
 ``--json`` prints one JSON object (planner, length [m], path [[x, y] m], route,
 time_s, travel_time_s, crossings, and for ant colonies history and
-best_iteration). On a map with ``water`` every planner but ``visibility``
+best_iteration; with a local search also local_search, length_before_polish [m]
+and route_candidates). On a map with ``water`` every planner but ``visibility``
 minimises the travel time with the given speeds and crossing time (defaults: the
 default robot's, see planning/cost.py). A map with ``targets``
 is a mission: ``--planner`` plans its legs, ``--order`` (default improved-aco)
@@ -21,7 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from planning.aco import MAX_ANTS, MAX_ITERATIONS
+from planning.aco import LOCAL_SEARCH_MODES, MAX_ANTS, MAX_ITERATIONS
 from planning.cli import ArgumentParser, output_file, positive_int, run_main
 from planning.cost import (
     DEFAULT_CROSSING_TIME,
@@ -59,6 +61,12 @@ def main(argv=None) -> int:
     parser.add_argument("--iterations", type=positive_int,
                         help=f"ant colony iterations NC (1..{MAX_ITERATIONS})")
     parser.add_argument("--ants", type=positive_int, help=f"number of ants m (1..{MAX_ANTS})")
+    parser.add_argument("--local-search", choices=LOCAL_SEARCH_MODES,
+                        help="ant colonies: polish the best walk (best) or every iteration's "
+                             "best walk (iteration); default none")
+    parser.add_argument("--routes", type=positive_int, nargs="?", const=5, metavar="K",
+                        help="ant colonies with a local search: polish the K shortest routes "
+                             "(Yen) and keep the best (K = 5 when given without a value)")
     parser.add_argument("--order", choices=ORDER_SOLVERS, metavar="SOLVER",
                         help="order of a mission's targets, one of: " + ", ".join(ORDER_SOLVERS)
                         + " (default improved-aco; without targets: a mission of one leg)")
@@ -82,6 +90,12 @@ def main(argv=None) -> int:
     if args.planner not in ("aco", "improved-aco") and (
             args.iterations is not None or args.ants is not None):
         raise ValueError("--iterations and --ants: only for the aco and improved-aco planners")
+    if args.planner not in ("aco", "improved-aco") and (args.local_search or args.routes):
+        raise ValueError("--local-search and --routes: only for the aco and improved-aco planners")
+    if args.local_search is not None:
+        options["local_search"] = args.local_search
+    if args.routes is not None:
+        options["routes"] = args.routes
     if args.iterations is not None:
         options["iterations"] = args.iterations
     if args.ants is not None:
@@ -96,12 +110,16 @@ def main(argv=None) -> int:
 
         cspace = result.graph.cspace if result.graph else build_configuration_space(spec)
         title = f"{args.planner}: {result.length:.4f} m"
+        paths = [(args.planner, result.path)]
         if spec.water:
             title += f", {result.travel_time_s:.1f} s, {result.crossings} crossing(s)"
         if result.legs is not None:
             title = f"{args.planner} legs, {result.order_solver} order: {result.length:.4f} m"
-        figure = plan_figure(spec, result.graph, cspace, [(args.planner, result.path)], title,
-                             order=result.order)
+        elif result.path_before_polish is not None:
+            title = (f"{args.planner} + local search: {result.length_before_polish:.4f} m "
+                     f"-> {result.length:.4f} m")
+            paths = [("polished", result.path), ("grid walk", result.path_before_polish)]
+        figure = plan_figure(spec, result.graph, cspace, paths, title, order=result.order)
         try:
             save_figure(figure, plot)
         except OSError as e:
@@ -122,6 +140,12 @@ def main(argv=None) -> int:
         print(f"time        {1000 * result.time_s:.1f} ms")
         if result.history is not None:
             print(f"iterations  {len(result.history)} (best first found at {result.best_iteration})")
+        if result.length_before_polish is not None:
+            print(f"polish      {result.length_before_polish:.4f} m (grid walk) -> "
+                  f"{result.length:.4f} m ({result.local_search})")
+            if len(result.route_candidates or []) > 1:
+                tried = ", ".join(f"{v:.4f}" for _, v in result.route_candidates)
+                print(f"routes      {len(result.route_candidates)} compared, polished [m]: {tried}")
         if args.plot:
             print(f"plot        {args.plot}")
     return 0
