@@ -43,6 +43,8 @@ def test_the_hand_computed_swim_is_what_the_cost_model_says():
                    "the terrain decomposition's search space (tester finding)")
 @pytest.mark.parametrize("planner", ["gcs", "dijkstra", "improved-aco"])
 def test_a_planner_finds_the_swim_between_two_beach_points(planner):
+    import systems.gcs_planner  # noqa: F401  (registers gcs)
+
     cost = TravelCost.for_map(SPEC, RobotSpeeds(0.05, 0.10, 3.0))
     result = plan(SPEC, planner, seed=1, cost=cost)
     tolerance = 1e-4 if planner == "gcs" else 0.03
