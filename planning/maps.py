@@ -480,7 +480,8 @@ def inflate_obstacles(spec: MapSpec) -> list[Polygon]:
     a wall more than 2 r away, an obstacle whose mitred buffer has more holes
     than its round one, or covers the start or goal that the round one leaves
     free), that obstacle gets a round buffer instead, circumscribed (chords
-    tangent to the circle of radius r, so still safe) with the fewest segments
+    tangent to the circle of radius r, grown where shapely's rounding of the
+    fillet segments would let a chord dip below r, so still safe) with the fewest segments
     per quarter circle of ``CIRCUMSCRIBED_SEGMENTS`` (2 to 32) that keeps the
     gap open, and where even 32 close it, inscribed (vertices on the circle: it
     never closes an open gap and dips at most r (1 - cos(pi / 128)) = 3e-4 r
@@ -496,8 +497,20 @@ def inflate_obstacles(spec: MapSpec) -> list[Polygon]:
     shrunk_box = box(x_min + r, y_min + r, x_max - r, y_max - r)
     ends = [Point(spec.start), Point(spec.goal)]
     levels = [lambda p: p.buffer(r, join_style="mitre", mitre_limit=MITRE_LIMIT)]
-    for q in CIRCUMSCRIBED_SEGMENTS:  # round, chords tangent to the circle of radius r
-        levels.append(lambda p, q=q: p.buffer(r / math.cos(math.pi / (4 * q)), quad_segs=q))
+    def circumscribed(p: Polygon, q: int) -> Polygon:
+        # Round, chords tangent to the circle of radius r. Shapely rounds the number of
+        # segments of each fillet, so a chord can span up to 1.5 quanta and dip below r
+        # (to 0.986 r at q = 2): grow the buffer by the measured shortfall, which scales
+        # with the buffer distance.
+        distance = r / math.cos(math.pi / (4 * q))
+        shape = p.buffer(distance, quad_segs=q)
+        dip = shape.boundary.distance(p)
+        if dip < r:
+            shape = p.buffer(distance * (r / dip) * (1 + 1e-12), quad_segs=q)
+        return shape
+
+    for q in CIRCUMSCRIBED_SEGMENTS:
+        levels.append(lambda p, q=q: circumscribed(p, q))
     levels.append(lambda p: p.buffer(r, quad_segs=FINE_SEGMENTS))  # vertices on the circle
     level = [0] * len(polygons)
     shapes = [levels[0](p) for p in polygons]
