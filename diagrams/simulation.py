@@ -26,7 +26,12 @@ import shapely
 from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
-from pydrake.systems.primitives import LogVectorOutput, RandomSource
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    LogVectorOutput,
+    Multiplexer,
+    RandomSource,
+)
 from shapely.geometry import Polygon, box
 
 from diagrams import registry
@@ -47,13 +52,51 @@ CSV_COLUMNS = tuple(name if unit == "1" else f"{name}_{unit}"
 
 @dataclasses.dataclass
 class SimulationDiagram:
-    """A built diagram with handles on its subsystems and loggers."""
+    """A built diagram with handles on its subsystems and its logger.
+
+    ``logger`` records every signal at ``log_period``; ``log_layout`` names the rows
+    of its data: state, measured_pose, measurement_valid, jet_thrusts, status.
+    """
 
     diagram: Diagram
     scenario: Scenario
     map: MapSpec  # the map of the scenario, its robot_radius raised to the hull's if planned so
     systems: dict[str, Any]
-    loggers: dict[str, Any]
+    logger: Any
+    log_layout: dict[str, slice]
+
+    @property
+    def loggers(self) -> dict[str, "SignalLogger"]:
+        """One log per signal (``loggers["state"].FindLog(context)``), views of ``logger``."""
+        return {name: SignalLogger(self.logger, rows) for name, rows in self.log_layout.items()}
+
+
+@dataclasses.dataclass
+class SignalLogger:
+    """One signal's rows of the diagram's logger, with a VectorLogSink's read methods."""
+
+    logger: Any
+    rows: slice
+
+    def FindLog(self, context) -> "SignalLog":  # noqa: N802 (Drake's name)
+        return SignalLog(self.logger.FindLog(context), self.rows)
+
+
+@dataclasses.dataclass
+class SignalLog:
+    """A VectorLog's rows of one signal: ``sample_times()``, ``data()``, ``num_samples()``."""
+
+    log: Any
+    rows: slice
+
+    def sample_times(self) -> np.ndarray:
+        return self.log.sample_times()
+
+    def data(self) -> np.ndarray:
+        return self.log.data()[self.rows]
+
+    def num_samples(self) -> int:
+        return self.log.num_samples()
 
 
 def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
@@ -113,6 +156,13 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
         if s.plant.kind == "land":
             warnings.warn(f"scenario {s.name or '(unnamed)'}: current.kind is {s.current.kind!r} "
                           "but the land plant ignores the water current", stacklevel=2)
+    # Still water, or a steady current: zero into the current ports left open. A symbolic
+    # plant cannot leave them unconnected; the Python plants compute the same with zeros.
+    for name, source in (("current", "still_water"), ("current_acceleration", "steady_current")):
+        if plant.HasInputPort(name) and not builder.IsConnectedOrExported(
+                plant.GetInputPort(name)):
+            zero = add(source, ConstantVectorSource(np.zeros(plant.GetInputPort(name).size())))
+            builder.Connect(zero.get_output_port(0), plant.GetInputPort(name))
 
     # 3. The sensor measures the plant.
     sensor = add_slot("sensor", s.sensor)
@@ -130,23 +180,24 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
     if plant.HasOutputPort("mode") and controller.HasInputPort("mode"):
         builder.Connect(plant.GetOutputPort("mode"), controller.GetInputPort("mode"))
 
-    # 5. Loggers, all at the same period so their samples line up.
-    loggers = {}
-    for name, port in (("state", plant.GetOutputPort("state")),
-                       ("measured_pose", sensor.GetOutputPort("measured_pose")),
-                       ("measurement_valid", sensor.GetOutputPort("measurement_valid")),
-                       ("jet_thrusts", controller.GetOutputPort("jet_thrusts")),
-                       ("status", controller.GetOutputPort("status")),
-                       *((("mode", plant.GetOutputPort("mode")),)
-                         if plant.HasOutputPort("mode") else ())):
-        logger = LogVectorOutput(port, builder, s.log_period)
-        logger.set_name(f"{name}_log")
-        loggers[name] = logger
-    if controller.HasOutputPort("mission_status"):  # targets reached, dwell
-        logger = LogVectorOutput(controller.GetOutputPort("mission_status"), builder,
-                                 s.log_period)
-        logger.set_name("mission_status_log")
-        loggers["mission_status"] = logger
+    # 5. One logger of every signal through a Mux: one logging event per sample, not five.
+    signals = (("state", plant.GetOutputPort("state")),
+               ("measured_pose", sensor.GetOutputPort("measured_pose")),
+               ("measurement_valid", sensor.GetOutputPort("measurement_valid")),
+               ("jet_thrusts", controller.GetOutputPort("jet_thrusts")),
+               ("status", controller.GetOutputPort("status")),
+               *((("mode", plant.GetOutputPort("mode")),) if plant.HasOutputPort("mode")
+                 else ()),
+               *((("mission_status", controller.GetOutputPort("mission_status")),)
+                 if controller.HasOutputPort("mission_status") else ()))  # targets, dwell
+    mux = add("log_signals", Multiplexer([port.size() for _, port in signals]))
+    layout, start = {}, 0
+    for k, (name, port) in enumerate(signals):
+        builder.Connect(port, mux.get_input_port(k))
+        layout[name] = slice(start, start + port.size())
+        start += port.size()
+    logger = LogVectorOutput(mux.get_output_port(0), builder, s.log_period)
+    logger.set_name("log")
 
     if meshcat is not None:  # 6. The live view, only when asked for.
         from diagrams.replay import live_view
@@ -158,7 +209,7 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
 
     diagram = builder.Build()
     diagram.set_name("amphisphere")
-    return SimulationDiagram(diagram, s, spec, systems, loggers)
+    return SimulationDiagram(diagram, s, spec, systems, logger, layout)
 
 
 @dataclasses.dataclass
@@ -220,11 +271,11 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
         heading = math.atan2(d[1], d[0])
     plant.set_pose(plant.GetMyMutableContextFromRoot(context),
                    (waypoints[0][0], waypoints[0][1], heading))
-    for logger in built.loggers.values():  # restart the logs from the pose just set
-        logger.FindMutableLog(context).Clear()
+    built.logger.FindMutableLog(context).Clear()  # restart the log from the pose just set
     diagram.ForcedPublish(context)
 
-    # Stop once the controller reports the goal reached.
+    # Stop once the controller reports the goal reached. Our controller's own event
+    # stops the simulator (STOPS_AT_GOAL); another kind is watched by a monitor every step.
     controller_context = controller.GetMyContextFromRoot(context)
     status_port = controller.GetOutputPort("status")
 
@@ -233,22 +284,21 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
             return EventStatus.ReachedTermination(diagram, "goal reached")
         return EventStatus.DidNothing()
 
-    simulator.set_monitor(monitor)
+    if not getattr(controller, "STOPS_AT_GOAL", False):
+        simulator.set_monitor(monitor)
     t1 = time.perf_counter()
     simulator.AdvanceTo(s.simulation_duration)
     wall = time.perf_counter() - t1
     sim_time = context.get_time()
 
-    logs = {k: logger.FindLog(context) for k, logger in built.loggers.items()}
-    n = min(log.sample_times().size for log in logs.values())
-    t = logs["state"].sample_times()[:n]
-    state = logs["state"].data()[:, :n].T
-    measured = logs["measured_pose"].data()[:, :n].T
-    valid = logs["measurement_valid"].data()[:, :n].T
-    thrusts = logs["jet_thrusts"].data()[:, :n].T
-    status = logs["status"].data()[:, :n].T
-    mode = (logs["mode"].data()[0, :n] if "mode" in logs
-            else np.full(n, np.nan))  # 0 land, 1 water; NaN for a plant without a mode port
+    log = built.logger.FindLog(context)
+    t = log.sample_times()
+    data, layout = log.data(), built.log_layout
+    state, measured, valid, thrusts, status = (
+        data[layout[k]].T for k in ("state", "measured_pose", "measurement_valid", "jet_thrusts",
+                                    "status"))
+    mode = (data[layout["mode"]][0] if "mode" in layout
+            else np.full(len(t), np.nan))  # 0 land, 1 water; NaN for a plant without a mode port
     trajectory = np.column_stack([t, state, measured, valid, thrusts, mode])
     # Before the first delivered sample there is no measurement: NaN, not the sensor's zeros.
     first_valid = np.flatnonzero(valid[:, 0] > 0.5)
@@ -264,8 +314,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
     flags[target_waypoints] = True
     arrivals: list[float | None] = [None] * len(target_waypoints)
     targets_reached = 0
-    if "mission_status" in logs:
-        counts = logs["mission_status"].data()[0, :n]
+    if "mission_status" in layout:
+        counts = data[layout["mission_status"]][0]
         for k in range(len(target_waypoints)):
             rows = np.nonzero(counts >= k + 1)[0]
             arrivals[k] = float(t[rows[0]]) if len(rows) else None
