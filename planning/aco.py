@@ -72,6 +72,8 @@ MAX_ANTS = 10_000
 MAX_ITERATIONS = 100_000
 #: Default division step of eq. 3 as a fraction of the larger side of the map's bounds.
 STEP_FRACTION = 0.025
+#: Default deposit constant Q of eqs. 11 and 16 as a fraction of the map's larger side [-].
+Q_FRACTION = 0.005
 #: Local search modes of :class:`AcoParameters` (see :mod:`planning.local_search`).
 LOCAL_SEARCH_MODES = ("none", "best", "iteration")
 #: Upper limit of ``AcoParameters.routes``.
@@ -94,9 +96,12 @@ class AcoParameters:
         ants: number of ants m. Paper: 10.
         delta: upper limit of the negative-feedback pheromone, eq. 14 [-]. Paper: 10.
         gamma: negative-feedback exponent, eq. 14 [-]. Paper: 2.
-        q: deposit constant Q of eqs. 11 and 16 [m], so Q / L is dimensionless. Ours:
-            0.01 m, so that one ant's deposit (~0.006 on a 1.7 m path) is of the order
-            of tau0 and the first iteration does not lock the colony in.
+        q: deposit constant Q of eqs. 11 and 16 [m], so Q / L is dimensionless, or
+            None (the default) for ``Q_FRACTION`` = 0.005 x the larger side of the map's
+            bounds: 0.01 m on the paper's 2 m maps, so that one ant's deposit (~0.006 on
+            a 1.7 m path) is of the order of tau0 and the first iteration does not lock
+            the colony in. Relative like the step, so a map scaled by any factor gives
+            the same colony and the path scaled by that factor.
         iterations: maximum number of iterations NC (N_cmax of eq. 12). Ours: 100.
         stall_iterations: Step 13 stops when the best length has not improved for
             this many iterations. Ours: 50.
@@ -131,7 +136,7 @@ class AcoParameters:
     ants: int = 10
     delta: float = 10.0
     gamma: float = 2.0
-    q: float = 0.01
+    q: float | None = None
     iterations: int = 100
     stall_iterations: int = 50
     step_length: float | None = None
@@ -162,7 +167,8 @@ class AcoParameters:
                 raise ParameterError(f"{name}: must be >= 0, got {getattr(self, name)}")
         if not 0 < number("rho") < 1:
             raise ParameterError(f"rho: must be in (0, 1), got {self.rho}")
-        names = ("tau0", "delta", "q") + (("step_length",) if self.step_length is not None else ())
+        names = ("tau0", "delta") + tuple(
+            name for name in ("q", "step_length") if getattr(self, name) is not None)
         for name in names:
             if number(name) <= 0:
                 raise ParameterError(f"{name}: must be > 0, got {getattr(self, name)}")
@@ -231,6 +237,12 @@ def division_count(length: float, step_length: float) -> int:
     if n % 2:
         n += 1
     return max(n, 2)
+
+
+def default_q(graph: MaklinkGraph) -> float:
+    """The deposit constant Q [m] when none is given: ``Q_FRACTION`` x the map's larger side."""
+    x_min, y_min, x_max, y_max = graph.cspace.map.bounds
+    return Q_FRACTION * max(x_max - x_min, y_max - y_min)
 
 
 def default_step_length(graph: MaklinkGraph) -> float:
@@ -400,6 +412,7 @@ def optimise_route(
     links = [graph.links[k] for k in route]
     d = len(links)
     step = p.step_length if p.step_length is not None else default_step_length(graph)
+    q = p.q if p.q is not None else default_q(graph)
     counts = [division_count(link.length, step) for link in links]
     gammas = [np.arange(n + 1) / n for n in counts]
     points = [link.point(g) for link, g in zip(links, gammas)]
@@ -485,7 +498,7 @@ def optimise_route(
         history.append(best_length)
 
         rho_g = evaporation_schedule(p.rho, t, p.iterations) if improved else p.rho
-        deposit = p.q / lengths
+        deposit = q / lengths
         if elite is not None:
             # With a local search the best solution is the best polished walk: the
             # Step 13 stall rule watches it instead of the grid walk.
@@ -496,12 +509,12 @@ def optimise_route(
         for i in range(d):
             delta_tau = np.bincount(choice[:, i], weights=deposit, minlength=len(tau[i]))
             if elite is not None:
-                delta_tau[elite_points[i]] += elite_weight * p.q / elite_length
+                delta_tau[elite_points[i]] += elite_weight * q / elite_length
             tau[i] *= 1.0 - rho_g  # eqs. 10 / 13
             tau[i] += rho_g * delta_tau
             if improved:
                 phi[i] *= 1.0 - rho_g  # eq. 15
-                phi[i][choice[kw, i]] += rho_g * p.q / lengths[kw]  # eq. 16
+                phi[i][choice[kw, i]] += rho_g * q / lengths[kw]  # eq. 16
                 np.clip(phi[i], 0.0, p.delta, out=phi[i])
                 neg[i] = negative_feedback_factor(phi[i], p.delta, p.gamma)
         if stall >= p.stall_iterations:

@@ -36,9 +36,8 @@ def test_deterministic_lengths_scale_exactly(planner, factor):
     assert big == pytest.approx(base * factor, rel=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9 tester: the deposit constant Q = 0.01 m of "
-                   "AcoParameters is absolute, so the colony's pheromone balance (and its "
-                   "path) depends on the map's scale; make Q relative like step_length")
+# Issue 9 tester's finding: with Q absolute (0.01 m) the colony's path depended on the map's
+# scale. Q is now relative to the map, like the division step.
 @pytest.mark.parametrize("factor", [1e4, 1e-3])
 def test_aco_lengths_scale_exactly(factor):
     opts = {"iterations": 100, "ants": 10}
