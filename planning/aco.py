@@ -80,6 +80,51 @@ LOCAL_SEARCH_MODES = ("none", "best", "iteration")
 MAX_ROUTES = 100
 
 
+def check_whole_number(params: Any, name: str, low: int, high: int | None = None) -> None:
+    """Raise a ParameterError unless ``params.<name>`` is an int in [low, high]."""
+    value = getattr(params, name)
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ParameterError(f"{name}: expected a whole number, got {value!r}")
+    if value < low:
+        raise ParameterError(f"{name}: must be >= {low}, got {value}")
+    if high is not None and value > high:
+        raise ParameterError(f"{name}: must be <= {high}, got {value}")
+
+
+def check_colony_constants(params: Any, optional_positive: Sequence[str] = ()) -> None:
+    """Validate the paper's colony constants shared by the path and the tour colonies.
+
+    ``params`` has alpha, beta, gamma (>= 0), rho (in (0, 1)), tau0, delta, q (> 0; q may
+    be None, the map-relative default), ants, iterations and stall_iterations (whole
+    numbers, at most ``MAX_ANTS`` / ``MAX_ITERATIONS``). ``optional_positive`` names more
+    fields that must be > 0 unless None.
+
+    Raises:
+        ParameterError: naming the first bad field.
+    """
+    def number(name: str) -> float:
+        value = getattr(params, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(f"{name}: expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise ParameterError(f"{name}: expected a finite number, got {value!r}")
+        return float(value)
+
+    for name in ("alpha", "beta", "gamma"):
+        if number(name) < 0:
+            raise ParameterError(f"{name}: must be >= 0, got {getattr(params, name)}")
+    if not 0 < number("rho") < 1:
+        raise ParameterError(f"rho: must be in (0, 1), got {params.rho}")
+    names = ("tau0", "delta") + tuple(
+        name for name in ("q", *optional_positive) if getattr(params, name) is not None)
+    for name in names:
+        if number(name) <= 0:
+            raise ParameterError(f"{name}: must be > 0, got {getattr(params, name)}")
+    check_whole_number(params, "ants", 1, MAX_ANTS)
+    check_whole_number(params, "iterations", 1, MAX_ITERATIONS)
+    check_whole_number(params, "stall_iterations", 1, MAX_ITERATIONS)
+
+
 @dataclasses.dataclass
 class AcoParameters:
     """Ant colony parameters. Defaults from the paper (Sec. IV) unless marked "ours".
@@ -145,40 +190,11 @@ class AcoParameters:
     batched: bool = False
 
     def __post_init__(self) -> None:
-        def number(name: str) -> float:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(f"{name}: expected a number, got {value!r}")
-            if not math.isfinite(value):
-                raise ParameterError(f"{name}: expected a finite number, got {value!r}")
-            return float(value)
-
-        def integer(name: str, low: int, high: int | None = None) -> None:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ParameterError(f"{name}: expected a whole number, got {value!r}")
-            if value < low:
-                raise ParameterError(f"{name}: must be >= {low}, got {value}")
-            if high is not None and value > high:
-                raise ParameterError(f"{name}: must be <= {high}, got {value}")
-
-        for name in ("alpha", "beta", "gamma"):
-            if number(name) < 0:
-                raise ParameterError(f"{name}: must be >= 0, got {getattr(self, name)}")
-        if not 0 < number("rho") < 1:
-            raise ParameterError(f"rho: must be in (0, 1), got {self.rho}")
-        names = ("tau0", "delta") + tuple(
-            name for name in ("q", "step_length") if getattr(self, name) is not None)
-        for name in names:
-            if number(name) <= 0:
-                raise ParameterError(f"{name}: must be > 0, got {getattr(self, name)}")
-        integer("ants", 1, MAX_ANTS)
-        integer("iterations", 1, MAX_ITERATIONS)
-        integer("stall_iterations", 1, MAX_ITERATIONS)
+        check_colony_constants(self, ("step_length",))
         if self.local_search not in LOCAL_SEARCH_MODES:
             raise ParameterError(f"local_search: expected one of {', '.join(LOCAL_SEARCH_MODES)}, "
                                  f"got {self.local_search!r}")
-        integer("routes", 1, MAX_ROUTES)
+        check_whole_number(self, "routes", 1, MAX_ROUTES)
         if self.routes > 1 and self.local_search == "none":
             raise ParameterError(f"routes: {self.routes} routes are compared by their polished "
                                  "length, so they need local_search best or iteration")

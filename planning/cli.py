@@ -52,15 +52,24 @@ class ArgumentParser(argparse.ArgumentParser):
         fail(f"{self.prog}: {message}")
 
 
-def positive_int(text: str) -> int:
-    """An argparse type: a whole number >= 1 (a bad one is a one-line error, exit 2)."""
+def _whole_number(text: str, minimum: int) -> int:
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    if value < minimum:
+        raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
     return value
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number >= 1 (a bad one is a one-line error, exit 2)."""
+    return _whole_number(text, 1)
+
+
+def non_negative_int(text: str) -> int:
+    """An argparse type: a whole number >= 0, e.g. a numpy seed (else a one-line error, exit 2)."""
+    return _whole_number(text, 0)
 
 
 def output_file(text: str, flag: str, formats: Sequence[str]) -> Path:

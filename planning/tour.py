@@ -52,7 +52,12 @@ from typing import Any
 
 import numpy as np
 
-from planning.aco import evaporation_schedule, negative_feedback_factor, weighted_choice
+from planning.aco import (
+    check_colony_constants,
+    evaporation_schedule,
+    negative_feedback_factor,
+    weighted_choice,
+)
 from planning.errors import ParameterError
 
 ORDER_SOLVERS = ("given", "nearest", "aco", "improved-aco", "exact")
@@ -98,28 +103,7 @@ class TourParameters:
     local_search: str = "2-opt"
 
     def __post_init__(self) -> None:
-        def number(name: str) -> float:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(f"{name}: expected a number, got {value!r}")
-            if not math.isfinite(value):
-                raise ParameterError(f"{name}: expected a finite number, got {value!r}")
-            return float(value)
-
-        for name in ("alpha", "beta", "gamma"):
-            if number(name) < 0:
-                raise ParameterError(f"{name}: must be >= 0, got {getattr(self, name)}")
-        if not 0 < number("rho") < 1:
-            raise ParameterError(f"rho: must be in (0, 1), got {self.rho}")
-        for name in ("tau0", "delta", "q"):
-            if number(name) <= 0:
-                raise ParameterError(f"{name}: must be > 0, got {getattr(self, name)}")
-        for name, high in (("ants", 10_000), ("iterations", 100_000), ("stall_iterations", 100_000)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ParameterError(f"{name}: expected a whole number, got {value!r}")
-            if not 1 <= value <= high:
-                raise ParameterError(f"{name}: must be in [1, {high}], got {value}")
+        check_colony_constants(self)
         if self.local_search not in LOCAL_SEARCHES:
             raise ParameterError(f"local_search: expected one of {', '.join(LOCAL_SEARCHES)}, "
                                  f"got {self.local_search!r}")

@@ -24,7 +24,7 @@ import argparse
 import json
 
 from planning.aco import LOCAL_SEARCH_MODES, MAX_ANTS, MAX_ITERATIONS
-from planning.cli import ArgumentParser, output_file, positive_int, run_main
+from planning.cli import ArgumentParser, non_negative_int, output_file, positive_int, run_main
 from planning.cost import (
     DEFAULT_CROSSING_TIME,
     DEFAULT_LAND_SPEED,
@@ -53,22 +53,11 @@ def positive_number(text: str) -> float:
             f"must be a positive finite number, got {text!r}") from None
 
 
-def seed_int(text: str) -> int:
-    """An argparse type: a whole number >= 0 (numpy's seeds; else a one-line error, exit 2)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
-
-
 def main(argv=None) -> int:
     parser = ArgumentParser(prog="plan.py", description=__doc__)
     parser.add_argument("map", help="map file (YAML, metres)")
     parser.add_argument("--planner", required=True, help="one of: " + ", ".join(PLANNERS))
-    parser.add_argument("--seed", type=seed_int, default=0, help="random seed of the ant colonies")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="random seed of the ant colonies")
     parser.add_argument("--iterations", type=positive_int,
                         help=f"ant colony iterations NC (1..{MAX_ITERATIONS})")
     parser.add_argument("--ants", type=positive_int, help=f"number of ants m (1..{MAX_ANTS})")
