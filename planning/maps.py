@@ -255,6 +255,28 @@ def _same_link(a, b, tolerance: float) -> bool:
             or max(math.dist(a[0], b[1]), math.dist(a[1], b[0])) <= tolerance)
 
 
+def _read_polygons(raw: Any, field: str, workspace: Polygon, bounds, tolerance: float,
+                   budget: int) -> tuple[tuple[tuple[Point2, ...], ...], int]:
+    """A list of simple polygons inside the bounds (None is an empty list).
+
+    Returns the polygons and what is left of the ``budget`` of points after them.
+    """
+    if raw is None:
+        raw = []
+    if not isinstance(raw, (list, tuple)):
+        raise MapError(f"{field}: expected a list of polygons, got {quote(raw)}")
+    polygons = []
+    for k, p in enumerate(raw):
+        vertices = read_polygon(p, f"{field}[{k}]", MapError, tolerance=tolerance,
+                                max_points=budget)
+        budget -= len(vertices)
+        polygons.append(vertices)
+    for k, vertices in enumerate(polygons):
+        if not workspace.covers(Polygon(vertices)):
+            raise MapError(f"{field}[{k}]: lies (partly) outside the bounds {list(bounds)}")
+    return tuple(polygons), budget
+
+
 def parse_map(data: Any, source: str = "map") -> MapSpec:
     """Validate a map given as plain data (as read from YAML) and return a MapSpec.
 
@@ -282,22 +304,8 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
     workspace = box(*bounds)
     tolerance = map_tolerance(bounds)
 
-    raw_obstacles = data["obstacles"]
-    if raw_obstacles is None:
-        raw_obstacles = []
-    if not isinstance(raw_obstacles, (list, tuple)):
-        raise MapError(f"obstacles: expected a list of polygons, got {quote(raw_obstacles)}")
-    budget = MAX_POINTS
-    obstacles = []
-    for k, p in enumerate(raw_obstacles):
-        vertices = read_polygon(p, f"obstacles[{k}]", MapError, tolerance=tolerance,
-                                max_points=budget)
-        budget -= len(vertices)
-        obstacles.append(vertices)
-    obstacles = tuple(obstacles)
-    for k, vertices in enumerate(obstacles):
-        if not workspace.covers(Polygon(vertices)):
-            raise MapError(f"obstacles[{k}]: lies (partly) outside the bounds {list(bounds)}")
+    obstacles, budget = _read_polygons(data["obstacles"], "obstacles", workspace, bounds,
+                                       tolerance, MAX_POINTS)
 
     start = _point(data["start"], "start")
     goal = _point(data["goal"], "goal")
@@ -320,21 +328,8 @@ def parse_map(data: Any, source: str = "map") -> MapSpec:
                            f"of {MAX_POINTS} points")
         free_links = _read_free_links(raw_links, tolerance)
 
-    raw_water = data.get("water")
-    if raw_water is None:
-        raw_water = []
-    if not isinstance(raw_water, (list, tuple)):
-        raise MapError(f"water: expected a list of polygons, got {quote(raw_water)}")
-    water = []
-    for k, p in enumerate(raw_water):
-        vertices = read_polygon(p, f"water[{k}]", MapError, tolerance=tolerance,
-                                max_points=budget)
-        budget -= len(vertices)
-        water.append(vertices)
-    water = tuple(water)
-    for k, vertices in enumerate(water):
-        if not workspace.covers(Polygon(vertices)):
-            raise MapError(f"water[{k}]: lies (partly) outside the bounds {list(bounds)}")
+    water, _ = _read_polygons(data.get("water"), "water", workspace, bounds, tolerance,
+                                   budget)
     targets = _targets(data.get("targets"), start, goal, workspace, bounds)
 
     return MapSpec(
