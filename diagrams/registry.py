@@ -64,6 +64,7 @@ from planning.planners import planner_names
 from systems.amphibious_plant import AmphibiousPlant
 from systems.ideal_sensor import IdealSensor
 from systems.ndi_sensor import NdiSensor
+from systems.symbolic_ndi_sensor import SymbolicNdiSensor
 from systems.planner_system import PlannerSystem
 from systems.symbolic_land_plant import SymbolicLandPlant
 from systems.symbolic_water_plant import SymbolicWaterPlant
@@ -288,7 +289,10 @@ def _amphibious_plant(section, build: BuildContext):
 
 
 def _ndi_sensor(section, build: BuildContext):
-    sensor = NdiSensor(section.ndi)
+    # Without dropouts the sensor is Drake primitives only (the same samples, in C++;
+    # tested against NdiSensor); dropouts and occlusion zones need the Python NdiSensor.
+    sensor = (SymbolicNdiSensor(section.ndi) if SymbolicNdiSensor.supports(section.ndi)
+              else NdiSensor(section.ndi))
     period = section.ndi.period
     build.feed_random(sensor.get_noise_input_port(), RandomDistribution.kGaussian, period,
                       "sensor_noise")

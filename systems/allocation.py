@@ -132,6 +132,7 @@ class JetAllocator:
         the interval of such mu at lambda*."""
         lows, highs = [], []  # mu >= p + q lambda, mu <= p + q lambda
         best = 1.0
+        every_jet_moves_mu = True
         for ai, bi, ni in zip(a, b, self.null):
             if abs(ni) > 1e-12:
                 low, high = (-ai / ni, -bi / ni), ((t_max - ai) / ni, -bi / ni)
@@ -139,10 +140,20 @@ class JetAllocator:
                     low, high = high, low
                 lows.append(low)
                 highs.append(high)
-            elif bi > 1e-15:
-                best = min(best, (t_max - ai) / bi)
-            elif bi < -1e-15:
-                best = min(best, -ai / bi)
+            else:
+                every_jet_moves_mu = False
+                if bi > 1e-15:
+                    best = min(best, (t_max - ai) / bi)
+                elif bi < -1e-15:
+                    best = min(best, -ai / bi)
+        if every_jet_moves_mu:
+            # The common case first: the whole request fits (lambda = 1), i.e. every lower
+            # bound on mu is below every upper bound. With this margin each ratio below is
+            # > 1, so the loop would keep best = 1.0 and give these same mu bounds.
+            mu_low = max(p + q for p, q in lows)
+            mu_high = min(p + q for p, q in highs)
+            if mu_low + 1e-12 < mu_high:
+                return 1.0, mu_low, mu_high
         for p, q in lows:
             for P, Q in highs:
                 if q - Q > 1e-15:
@@ -160,13 +171,17 @@ class JetAllocator:
         Raises:
             ValueError: for a non-finite wrench, or max_thrust not finite and > 0.
         """
+        return np.array(self._allocate(wrench, max_thrust, closed_form_yaw=True))
+
+    def allocate_floats(self, wrench, max_thrust: float) -> list[float]:
+        """:meth:`allocate` as a list of floats (the controller's per-tick call: no array)."""
         return self._allocate(wrench, max_thrust, closed_form_yaw=True)
 
     def allocate_by_lp(self, wrench, max_thrust: float) -> np.ndarray:
         """:meth:`allocate` with step 1 solved by the LP too (the reference the tests use)."""
-        return self._allocate(wrench, max_thrust, closed_form_yaw=False)
+        return np.array(self._allocate(wrench, max_thrust, closed_form_yaw=False))
 
-    def _allocate(self, wrench, max_thrust: float, closed_form_yaw: bool) -> np.ndarray:
+    def _allocate(self, wrench, max_thrust: float, closed_form_yaw: bool) -> list[float]:
         x, y, n = float(wrench[0]), float(wrench[1]), float(wrench[2])
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(n)):
             raise ValueError(f"allocation: the wrench (X, Y, N) must be finite, got "
@@ -199,5 +214,5 @@ class JetAllocator:
         b = self._particular(x, y, 0.0)
         lam, mu_low, mu_high = self._largest_fraction(a, b, 1.0)
         mu = min(max(0.0, mu_low), mu_high) if mu_low <= mu_high else 0.5 * (mu_low + mu_high)
-        return np.array([min(max(ai + lam * bi + mu * ni, 0.0), 1.0) * max_thrust
-                         for ai, bi, ni in zip(a, b, self.null)])
+        return [min(max(ai + lam * bi + mu * ni, 0.0), 1.0) * max_thrust
+                for ai, bi, ni in zip(a, b, self.null)]

@@ -181,7 +181,7 @@ class WaypointController(LeafSystem):
         waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float)
         value.set_value([(float(x), float(y)) for x, y in waypoints.reshape(-1, 2)])
 
-    def _brake(self, estimate: list[float]) -> np.ndarray:
+    def _brake(self, estimate: list[float]) -> list[float] | tuple[float, ...]:
         """Jet thrusts that brake a coasting robot without measurements; updates the estimate.
 
         The force opposes the predicted world velocity (the velocity loop with a zero
@@ -196,11 +196,11 @@ class WaypointController(LeafSystem):
         speed = math.hypot(vx, vy)
         if speed <= p.stop_speed:
             estimate[3:5] = [0.0, 0.0]
-            return np.zeros(4)
+            return _IDLE
         fx, fy = -p.velocity_kp * vx, -p.velocity_kp * vy
         c, s_ = math.cos(psi), math.sin(psi)
-        thrusts = self._allocator.allocate((c * fx + s_ * fy, -s_ * fx + c * fy, 0.0),
-                                           self._jets.max_thrust)
+        thrusts = self._allocator.allocate_floats((c * fx + s_ * fy, -s_ * fx + c * fy, 0.0),
+                                                  self._jets.max_thrust)
         bx, by, _ = (self._allocator.B @ thrusts).tolist()
         drag = self._drag(speed) / speed
         inertia = self._sphere.mass + self._sphere.added_mass
@@ -327,7 +327,7 @@ class WaypointController(LeafSystem):
                     -s_ * force[0] + c * force[1],
                     p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * r,
                 )
-                thrusts = self._allocator.allocate(wrench, self._jets.max_thrust)
+                thrusts = self._allocator.allocate_floats(wrench, self._jets.max_thrust)
             mission = (float(count), dwell)
         discrete_state.get_mutable_value(self._estimate_index)[:] = estimate
         discrete_state.get_mutable_value(self._status_index)[:] = (index, reached)
