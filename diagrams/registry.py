@@ -274,13 +274,21 @@ def _planner_system(section, build: BuildContext):
 
 
 def _water_plant(section, build: BuildContext):
-    # The symbolic twin of WaterPlant (same equations, evaluated in C++; tested against it).
-    return SymbolicWaterPlant(section.sphere, section.jets, build.start_pose)
+    # The symbolic twin of WaterPlant (same equations, evaluated in C++; tested against it),
+    # without current ports in still water (fewer operations, the same values).
+    return SymbolicWaterPlant(section.sphere, section.jets, build.start_pose,
+                              current=_has_current(build))
 
 
 def _land_plant(section, build: BuildContext):
     # The symbolic twin of LandPlant (same equations, evaluated in C++; tested against it).
-    return SymbolicLandPlant(section.sphere, section.jets, section.land, build.start_pose)
+    return SymbolicLandPlant(section.sphere, section.jets, section.land, build.start_pose,
+                             current=_has_current(build))
+
+
+def _has_current(build: BuildContext) -> bool:
+    """False when the scenario's current kind is ``none`` (still water)."""
+    return build.scenario.current.kind != "none"
 
 
 def _amphibious_plant(section, build: BuildContext):
@@ -291,13 +299,14 @@ def _amphibious_plant(section, build: BuildContext):
 def _ndi_sensor(section, build: BuildContext):
     # Without dropouts the sensor is Drake primitives only (the same samples, in C++;
     # tested against NdiSensor); dropouts and occlusion zones need the Python NdiSensor.
-    sensor = (SymbolicNdiSensor(section.ndi) if SymbolicNdiSensor.supports(section.ndi)
-              else NdiSensor(section.ndi))
+    symbolic = SymbolicNdiSensor.supports(section.ndi)
+    sensor = SymbolicNdiSensor(section.ndi) if symbolic else NdiSensor(section.ndi)
     period = section.ndi.period
     build.feed_random(sensor.get_noise_input_port(), RandomDistribution.kGaussian, period,
                       "sensor_noise")
-    build.feed_random(sensor.get_dropout_input_port(), RandomDistribution.kUniform, period,
-                      "sensor_dropout")
+    if not symbolic:  # (drawn after the noise: the same seed gives the same noise)
+        build.feed_random(sensor.get_dropout_input_port(), RandomDistribution.kUniform, period,
+                          "sensor_dropout")
     return sensor
 
 

@@ -58,7 +58,7 @@ class SymbolicLandPlant(SymbolicPlanarPlant):
 
     ``state`` (6) is (x, y, psi, u, v = 0, r). ``current`` and
     ``current_acceleration`` must be connected (any value; the crawler ignores
-    them), see
+    them); with ``current=False`` the plant has neither port, see
     :class:`systems.symbolic_plant_base.SymbolicPlanarPlant`.
 
     Args:
@@ -66,15 +66,16 @@ class SymbolicLandPlant(SymbolicPlanarPlant):
         jets: jet geometry and limits.
         land: gait limits and response.
         initial_pose: default (x, y, psi) [m, m, rad].
+        current: with the (ignored) current input ports (True), or without (False).
     """
 
     MODE = 0.0  # land
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters, land: LandParameters,
-                 initial_pose=(0.0, 0.0, 0.0)):
+                 initial_pose=(0.0, 0.0, 0.0), current: bool = True):
         super().__init__(5, lambda x, command, current, acceleration: (
             land_dynamics(sphere, jets, land, x, command),
-            [x[0], x[1], x[2], x[3], Expression(0.0), x[4]]), initial_pose)
+            [x[0], x[1], x[2], x[3], Expression(0.0), x[4]]), initial_pose, current)
 
 
 def reference_derivatives(sphere: SphereParameters, jets: JetParameters, land: LandParameters,

@@ -28,7 +28,6 @@ from pydrake.systems.primitives import (
     Demultiplexer,
     Gain,
     Multiplexer,
-    PassThrough,
     SymbolicVectorSystem,
     ZeroOrderHold,
 )
@@ -58,14 +57,13 @@ class SymbolicNdiSensor(Diagram):
         input_ports:
         - state
         - noise (random, Gaussian)
-        - dropout_draw (random, uniform; unused)
         output_ports:
         - measured_pose
         - measurement_valid
 
-    ``dropout_draw`` is there, like the Python sensor's, so that the diagram has
-    the same random sources in the same order (the same seed gives the same noise
-    with either sensor); without dropouts it is never read.
+    Without dropouts there is no ``dropout_draw`` input (the Python sensor's
+    uniform draws come from a random source added after the noise's, so the same
+    seed gives the same noise with either sensor).
 
     Args:
         parameters: sampling, noise and latency; :func:`supports` must hold.
@@ -94,7 +92,6 @@ class SymbolicNdiSensor(Diagram):
         held = builder.AddNamedSystem("held", Multiplexer([_SAMPLE, _SAMPLE]))
         delivery = builder.AddNamedSystem("delivery", _delivery(p.latency))
         outputs = builder.AddNamedSystem("outputs", Demultiplexer([3, 1, 1]))
-        unused = builder.AddNamedSystem("dropout_draw_unused", PassThrough(1))
 
         builder.Connect(split.get_output_port(0), noisy.get_input_port(0))
         builder.Connect(sigma.get_output_port(0), noisy.get_input_port(1))
@@ -109,7 +106,6 @@ class SymbolicNdiSensor(Diagram):
         builder.Connect(delivery.get_output_port(0), outputs.get_input_port(0))
         builder.ExportInput(split.get_input_port(0), "state")
         builder.ExportInput(sigma.get_input_port(0), "noise")
-        builder.ExportInput(unused.get_input_port(0), "dropout_draw")
         builder.ExportOutput(outputs.get_output_port(0), "measured_pose")
         builder.ExportOutput(outputs.get_output_port(1), "measurement_valid")
         builder.BuildInto(self)
@@ -135,9 +131,6 @@ class SymbolicNdiSensor(Diagram):
 
     def get_noise_input_port(self):
         return self.GetInputPort("noise")
-
-    def get_dropout_input_port(self):
-        return self.GetInputPort("dropout_draw")
 
     def get_measured_pose_output_port(self):
         return self.GetOutputPort("measured_pose")

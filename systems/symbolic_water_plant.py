@@ -71,23 +71,24 @@ class SymbolicWaterPlant(SymbolicPlanarPlant):
         - pose
         - mode
 
-    ``current`` and ``current_acceleration`` must be connected (zero for still
-    water); see
+    ``current`` and ``current_acceleration`` must be connected (zero for a steady
+    current); with ``current=False`` (still water) the plant has neither; see
     :class:`systems.symbolic_plant_base.SymbolicPlanarPlant`.
 
     Args:
         sphere: hull parameters.
         jets: jet geometry and limits.
         initial_pose: default (x, y, psi) [m, m, rad].
+        current: with the current's input ports (True), or still water (False).
     """
 
     MODE = 1.0  # water
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters,
-                 initial_pose=(0.0, 0.0, 0.0)):
+                 initial_pose=(0.0, 0.0, 0.0), current: bool = True):
         super().__init__(10, lambda x, command, current, acceleration: (
             water_dynamics(sphere, jets, x, command, current, acceleration), x[:6]),
-            initial_pose)
+            initial_pose, current)
 
 
 def reference_derivatives(sphere: SphereParameters, jets: JetParameters, x, command,

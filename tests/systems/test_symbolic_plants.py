@@ -122,3 +122,33 @@ def test_trajectories_equal_the_python_plants():
     land = open_loop(LandPlant(P, J, L, POSE)), open_loop(SymbolicLandPlant(P, J, L, POSE))
     assert np.max(np.abs(land[0] - land[1])) < 1e-12
     assert np.max(np.abs(land[0][:2, -1] - np.array(POSE[:2]))) > 0.02  # it moved (and turned)
+
+
+@pytest.mark.parametrize("kind", ["water", "land"])
+def test_the_still_water_variant_has_no_current_ports_and_the_same_derivatives(kind):
+    # current=False builds the equations with a zero current (fewer operations for Drake):
+    # every derivative and output equals the full plant's with zero current inputs, bit
+    # for bit, and the plant has no current ports to leave unconnected.
+    if kind == "water":
+        full, still, n = SymbolicWaterPlant(P, J, POSE), SymbolicWaterPlant(P, J, POSE, False), 10
+    else:
+        full, still, n = (SymbolicLandPlant(P, J, L, POSE), SymbolicLandPlant(P, J, L, POSE, False),
+                          5)
+    assert not still.HasInputPort("current") and not still.HasInputPort("current_acceleration")
+    assert still.num_input_ports() == 1 and full.num_input_ports() == 3
+    rng = np.random.default_rng(11)
+    a, b = full.CreateDefaultContext(), still.CreateDefaultContext()
+    full.get_current_input_port().FixValue(a, np.zeros(2))
+    full.get_current_acceleration_input_port().FixValue(a, np.zeros(2))
+    for _ in range(200):
+        x = rng.normal(size=n) * 0.3
+        x[2] = rng.uniform(-4, 4)
+        command = rng.uniform(-0.2, 0.7, size=4)
+        for plant, context in ((full, a), (still, b)):
+            set_state(plant, context, x)
+            plant.get_jet_thrusts_input_port().FixValue(context, command)
+        assert np.array_equal(full.EvalTimeDerivatives(a).CopyToVector(),
+                              still.EvalTimeDerivatives(b).CopyToVector())
+        for name in ("state", "pose", "mode"):
+            assert np.array_equal(full.GetOutputPort(name).Eval(a),
+                                  still.GetOutputPort(name).Eval(b))
