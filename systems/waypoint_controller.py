@@ -121,15 +121,11 @@ class WaypointController(LeafSystem):
         self._drag = lambda speed: surge_drag(sphere, speed)
         self._waypoints_port = self.DeclareAbstractInputPort(
             "waypoints", Value(np.zeros((0, 2))))
-        self._path_cache = self.DeclareCacheEntry(
-            "waypoints as (x, y) float pairs",
-            ValueProducer(allocate=lambda: AbstractValue.Make([]), calc=self._calc_path),
-            {self._waypoints_port.ticket()})
         self._flags_port = self.DeclareAbstractInputPort(
             "target_flags", Value(np.zeros(0, dtype=bool)))
-        self._targets_cache = self.DeclareCacheEntry(
-            "indices of the target waypoints",
-            ValueProducer(allocate=lambda: AbstractValue.Make([]), calc=self._calc_targets),
+        self._route_cache = self.DeclareCacheEntry(
+            "(waypoints as (x, y) float pairs, indices of the target waypoints)",
+            ValueProducer(allocate=lambda: AbstractValue.Make(([], [])), calc=self._calc_route),
             {self._flags_port.ticket(), self._waypoints_port.ticket()})
         self._pose_port = self.DeclareVectorInputPort("measured_pose", 3)
         self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
@@ -167,19 +163,16 @@ class WaypointController(LeafSystem):
     def get_mission_status_output_port(self):
         return self._mission_port
 
-    def _calc_targets(self, context, value) -> None:
-        """Indices of the flagged waypoints, in order (the cache entry's calc)."""
+    def _calc_route(self, context, value) -> None:
+        """(The waypoints as a list of float pairs, the indices of the flagged waypoints in
+        order): the cache entry's calc, one Eval a tick for both."""
+        waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float).reshape(-1, 2)
         flags = np.asarray(self._flags_port.Eval(context) if self._flags_port.HasValue(context)
                            else np.zeros(0, dtype=bool), dtype=bool).reshape(-1)
-        n = len(np.asarray(self._waypoints_port.Eval(context)).reshape(-1, 2))
-        if flags.size and flags.size != n:
-            raise ValueError(f"target_flags: {flags.size} flags for {n} waypoints")
-        value.set_value([int(k) for k in np.flatnonzero(flags)])
-
-    def _calc_path(self, context, value) -> None:
-        """The waypoints as a list of float pairs (the cache entry's calc)."""
-        waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float)
-        value.set_value([(float(x), float(y)) for x, y in waypoints.reshape(-1, 2)])
+        if flags.size and flags.size != len(waypoints):
+            raise ValueError(f"target_flags: {flags.size} flags for {len(waypoints)} waypoints")
+        value.set_value(([(float(x), float(y)) for x, y in waypoints],
+                         [int(k) for k in np.flatnonzero(flags)]))
 
     def _brake(self, estimate: list[float]) -> list[float] | tuple[float, ...]:
         """Jet thrusts that brake a coasting robot without measurements; updates the estimate.
@@ -218,14 +211,14 @@ class WaypointController(LeafSystem):
             on_land = self._mode_port.Eval(context)[0] < 0.5
             p = self._p_land if on_land else self._p
             coasting = not on_land
-        path = self._path_cache.Eval(context)
+        path, targets = self._route_cache.Eval(context)
         measured = self._pose_port.Eval(context).tolist()
         valid = self._valid_port.Eval(context)[0] > 0.5
         state = context.get_discrete_state()
         estimate = state.get_value(self._estimate_index).tolist()
-        index, reached = state.get_value(self._status_index).tolist()
-        index = int(index)
-        mission = state.get_value(self._mission_index).tolist()
+        status = state.get_value(self._status_index).tolist()
+        index, reached = int(status[0]), status[1]
+        mission = mission_before = state.get_value(self._mission_index).tolist()
 
         holding = estimate[7] > p.max_dead_reckoning  # before this sample
         since = estimate[7] + p.period  # time since the last valid sample [s]
@@ -247,7 +240,6 @@ class WaypointController(LeafSystem):
             x, y, psi, vx, vy, r = estimate[:6]
             position = (x, y)
             speed = math.hypot(vx, vy)
-            targets = self._targets_cache.Eval(context)
             count, dwell = int(mission[0]), float(mission[1])
             radius = max(p.acceptance_radius, speed * p.anticipation_time)
             course = u_d = None
@@ -329,10 +321,13 @@ class WaypointController(LeafSystem):
                 )
                 thrusts = self._allocator.allocate_floats(wrench, self._jets.max_thrust)
             mission = (float(count), dwell)
+        # (discrete_state starts as a copy of the state: unchanged groups need no write)
         discrete_state.get_mutable_value(self._estimate_index)[:] = estimate
-        discrete_state.get_mutable_value(self._status_index)[:] = (index, reached)
+        if index != status[0] or reached != status[1]:
+            discrete_state.get_mutable_value(self._status_index)[:] = (index, reached)
         discrete_state.get_mutable_value(self._thrust_index)[:] = thrusts
-        discrete_state.get_mutable_value(self._mission_index)[:] = mission
+        if mission[0] != mission_before[0] or mission[1] != mission_before[1]:
+            discrete_state.get_mutable_value(self._mission_index)[:] = mission
         if reached > 0.5:
             return EventStatus.ReachedTermination(self, "goal reached")
         return None
