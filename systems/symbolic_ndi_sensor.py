@@ -4,14 +4,14 @@ The noise model is :class:`systems.ndi_sensor.NdiSensor`'s (and its pure
 functions' :func:`~systems.ndi_sensor.noisy_pose` and
 :func:`~systems.ndi_sensor.delivered_sample`): the true pose plus scaled
 Gaussian noise, sampled periodically and delivered after a fixed latency. Here
-no Python runs during a simulation: the sampling is two ``ZeroOrderHold``\\ s
-and the delivery one ``SymbolicVectorSystem`` evaluated by Drake in C++.
+no Python runs during a simulation: the sampling is two ``ZeroOrderHold``\\ s,
+the noise and the delivery one ``SymbolicVectorSystem`` evaluated by Drake in C++.
 
 It covers the common case only, and the ``ndi`` sensor kind builds it there:
 no dropouts (``dropout_probability`` 0), no occlusion zones, and a latency
 shorter than the sampling period (so the delivered sample is always the newest
 or the one before it). Everything else is the Python ``NdiSensor``'s
-(:func:`SymbolicNdiSensor.supports` says which). ``tests/systems/test_ndi_sensor.py``
+(:func:`SymbolicNdiSensor.supports` says which). ``tests/systems/test_symbolic_ndi_sensor.py``
 checks that both give the same samples to the last bit, open loop and closed loop.
 """
 
@@ -19,14 +19,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from pydrake.symbolic import Variable, if_then_else
+from pydrake.symbolic import Expression, Variable, if_then_else
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
-    Adder,
-    ConstantVectorSource,
     Demultiplexer,
-    Gain,
     Multiplexer,
     SymbolicVectorSystem,
     ZeroOrderHold,
@@ -40,17 +36,21 @@ _SAMPLE = 5  # a held sample: x, y, psi (noisy) [m, m, rad], valid flag [-], sam
 class SymbolicNdiSensor(Diagram):
     """Sampled, noisy, delayed pose measurement, without dropouts, in Drake primitives.
 
-    Inside: ``Demultiplexer`` (state -> true pose), ``Gain`` (noise x sigma) and
-    ``Adder`` (the noisy pose), a ``Multiplexer`` with a constant valid flag and
-    the time, ``latest`` and ``previous``: two ``ZeroOrderHold``\\ s at the
-    sampling rate (the newest sample and the one before it; both start as an
-    empty slot at t = 0 with valid 0), and ``delivery``: a ``SymbolicVectorSystem``
-    whose outputs are the newest held sample with t_sample + latency <= t + 1e-9
-    (the test of :func:`~systems.ndi_sensor.delivered_sample`) and the time t
-    that the holds latch. A ``SymbolicVectorSystem`` beside a continuous plant
-    needs continuous state (Drake evaluates every subsystem's derivatives), so
-    ``delivery`` has one state that stays 0 (derivative 0: exact for every
-    integrator).
+    Inside: ``latest`` and ``previous``, two ``ZeroOrderHold``\\ s at the
+    sampling rate (the newest sample and the one before it; each row is
+    (x, y, psi, valid, t_sample), and both start as an empty slot at t = 0 with
+    valid 0), and ``model``: one ``SymbolicVectorSystem`` (fed by a
+    ``Multiplexer``, split by a ``Demultiplexer``) whose outputs are
+
+    - the sample to hold now: the true pose plus sigma times the noise
+      (:func:`~systems.ndi_sensor.noisy_pose`), valid 1 and the time t;
+    - the delivered measurement: the newer held row with t_sample + latency <=
+      t + 1e-9 (the test of :func:`~systems.ndi_sensor.delivered_sample`), else
+      the older one.
+
+    A ``SymbolicVectorSystem`` beside a continuous plant needs continuous state
+    (Drake evaluates every subsystem's derivatives), so ``model`` has one state
+    that stays 0 (derivative 0: exact for every integrator).
 
     .. pydrake_system::
         name: SymbolicNdiSensor
@@ -81,31 +81,19 @@ class SymbolicNdiSensor(Diagram):
                              "use NdiSensor")
         p = parameters
         builder = DiagramBuilder()
-        split = builder.AddNamedSystem("true_pose", Demultiplexer([3, 3]))
-        sigma = builder.AddNamedSystem("noise_scale", Gain(np.array(
-            [p.position_rms / math.sqrt(2.0)] * 2 + [math.radians(p.heading_rms_deg)])))
-        noisy = builder.AddNamedSystem("noisy_pose", Adder(2, 3))
-        flag = builder.AddNamedSystem("valid_flag", ConstantVectorSource([1.0]))
-        sample = builder.AddNamedSystem("sample", Multiplexer([3, 1, 1]))
+        inputs = builder.AddNamedSystem("inputs", Multiplexer([6, 3, _SAMPLE, _SAMPLE]))
+        model = builder.AddNamedSystem("model", _model(p))
+        outputs = builder.AddNamedSystem("outputs", Demultiplexer([3, 1, _SAMPLE]))
         latest = builder.AddNamedSystem("latest", ZeroOrderHold(p.period, _SAMPLE))
         previous = builder.AddNamedSystem("previous", ZeroOrderHold(p.period, _SAMPLE))
-        held = builder.AddNamedSystem("held", Multiplexer([_SAMPLE, _SAMPLE]))
-        delivery = builder.AddNamedSystem("delivery", _delivery(p.latency))
-        outputs = builder.AddNamedSystem("outputs", Demultiplexer([3, 1, 1]))
-
-        builder.Connect(split.get_output_port(0), noisy.get_input_port(0))
-        builder.Connect(sigma.get_output_port(0), noisy.get_input_port(1))
-        builder.Connect(noisy.get_output_port(0), sample.get_input_port(0))
-        builder.Connect(flag.get_output_port(0), sample.get_input_port(1))
-        builder.Connect(outputs.get_output_port(2), sample.get_input_port(2))  # the time
-        builder.Connect(sample.get_output_port(0), latest.get_input_port(0))
+        builder.Connect(inputs.get_output_port(0), model.get_input_port(0))
+        builder.Connect(model.get_output_port(0), outputs.get_input_port(0))
+        builder.Connect(outputs.get_output_port(2), latest.get_input_port(0))
         builder.Connect(latest.get_output_port(0), previous.get_input_port(0))
-        builder.Connect(latest.get_output_port(0), held.get_input_port(0))
-        builder.Connect(previous.get_output_port(0), held.get_input_port(1))
-        builder.Connect(held.get_output_port(0), delivery.get_input_port(0))
-        builder.Connect(delivery.get_output_port(0), outputs.get_input_port(0))
-        builder.ExportInput(split.get_input_port(0), "state")
-        builder.ExportInput(sigma.get_input_port(0), "noise")
+        builder.Connect(latest.get_output_port(0), inputs.get_input_port(2))
+        builder.Connect(previous.get_output_port(0), inputs.get_input_port(3))
+        builder.ExportInput(inputs.get_input_port(0), "state")
+        builder.ExportInput(inputs.get_input_port(1), "noise")
         builder.ExportOutput(outputs.get_output_port(0), "measured_pose")
         builder.ExportOutput(outputs.get_output_port(1), "measurement_valid")
         builder.BuildInto(self)
@@ -139,14 +127,19 @@ class SymbolicNdiSensor(Diagram):
         return self.GetOutputPort("measurement_valid")
 
 
-def _delivery(latency: float) -> SymbolicVectorSystem:
-    """Outputs (x, y, psi, valid, t): the newest of the two held samples that is delivered
-    at t (t_sample + latency <= t + 1e-9), else the older one, and the time t."""
+def _model(p: NdiParameters) -> SymbolicVectorSystem:
+    """Inputs: state (6), noise (3), the newer and the older held row (5 each). Outputs: the
+    delivered (x, y, psi) and valid flag, then the row to hold now (x, y, psi, 1, t)."""
     t = Variable("t")
-    newest = [Variable(f"latest_{i}") for i in range(_SAMPLE)]
+    state = [Variable(f"state_{i}") for i in range(6)]
+    noise = [Variable(f"noise_{i}") for i in range(3)]
+    newer = [Variable(f"latest_{i}") for i in range(_SAMPLE)]
     older = [Variable(f"previous_{i}") for i in range(_SAMPLE)]
     dummy = Variable("unused_state")
-    delivered = newest[4] + latency <= t + 1e-9
+    sigma_xy, sigma_psi = p.position_rms / math.sqrt(2.0), math.radians(p.heading_rms_deg)
+    delivered = newer[4] + p.latency <= t + 1e-9
     return SymbolicVectorSystem(
-        time=t, state=[dummy], input=newest + older, dynamics=[0.0 * dummy],
-        output=[if_then_else(delivered, newest[i], older[i]) for i in range(4)] + [t])
+        time=t, state=[dummy], input=state + noise + newer + older, dynamics=[0.0 * dummy],
+        output=[*(if_then_else(delivered, newer[i], older[i]) for i in range(4)),
+                state[0] + sigma_xy * noise[0], state[1] + sigma_xy * noise[1],
+                state[2] + sigma_psi * noise[2], Expression(1.0), t])
