@@ -114,6 +114,7 @@ class JetAllocator:
         self._moment_cap = 2.0 * float(np.sum(np.abs(self.B[2])))
         null = vt[-1] if vt[-1].sum() >= 0 else -vt[-1]
         self.null = tuple(map(float, null))  # unit null direction n of B
+        self._every_jet_moves_mu = all(abs(v) > 1e-12 for v in self.null)
         # Step 1 in closed form: the pure yaw moments the jets can make form an interval
         # [down, up] that scales with T_max, so s = min(1, limit / N). Found once by the LP
         # with T_max = 1 and a moment far beyond reach.
@@ -132,7 +133,6 @@ class JetAllocator:
         the interval of such mu at lambda*."""
         lows, highs = [], []  # mu >= p + q lambda, mu <= p + q lambda
         best = 1.0
-        every_jet_moves_mu = True
         for ai, bi, ni in zip(a, b, self.null):
             if abs(ni) > 1e-12:
                 low, high = (-ai / ni, -bi / ni), ((t_max - ai) / ni, -bi / ni)
@@ -140,20 +140,10 @@ class JetAllocator:
                     low, high = high, low
                 lows.append(low)
                 highs.append(high)
-            else:
-                every_jet_moves_mu = False
-                if bi > 1e-15:
-                    best = min(best, (t_max - ai) / bi)
-                elif bi < -1e-15:
-                    best = min(best, -ai / bi)
-        if every_jet_moves_mu:
-            # The common case first: the whole request fits (lambda = 1), i.e. every lower
-            # bound on mu is below every upper bound. With this margin each ratio below is
-            # > 1, so the loop would keep best = 1.0 and give these same mu bounds.
-            mu_low = max(p + q for p, q in lows)
-            mu_high = min(p + q for p, q in highs)
-            if mu_low + 1e-12 < mu_high:
-                return 1.0, mu_low, mu_high
+            elif bi > 1e-15:
+                best = min(best, (t_max - ai) / bi)
+            elif bi < -1e-15:
+                best = min(best, -ai / bi)
         for p, q in lows:
             for P, Q in highs:
                 if q - Q > 1e-15:
@@ -171,17 +161,20 @@ class JetAllocator:
         Raises:
             ValueError: for a non-finite wrench, or max_thrust not finite and > 0.
         """
-        return np.array(self._allocate(wrench, max_thrust, closed_form_yaw=True))
+        return np.array(self._allocate(wrench, max_thrust))
 
     def allocate_floats(self, wrench, max_thrust: float) -> list[float]:
         """:meth:`allocate` as a list of floats (the controller's per-tick call: no array)."""
-        return self._allocate(wrench, max_thrust, closed_form_yaw=True)
+        return self._allocate(wrench, max_thrust)
 
     def allocate_by_lp(self, wrench, max_thrust: float) -> np.ndarray:
-        """:meth:`allocate` with step 1 solved by the LP too (the reference the tests use)."""
-        return np.array(self._allocate(wrench, max_thrust, closed_form_yaw=False))
+        """:meth:`allocate` with both steps solved by the LP (the reference the tests use):
+        step 1 without its closed form, step 2 without the whole-request shortcut."""
+        return np.array(self._allocate(wrench, max_thrust, closed_form_yaw=False,
+                                       shortcut=False))
 
-    def _allocate(self, wrench, max_thrust: float, closed_form_yaw: bool) -> list[float]:
+    def _allocate(self, wrench, max_thrust: float, closed_form_yaw: bool = True,
+                  shortcut: bool = True) -> list[float]:
         x, y, n = float(wrench[0]), float(wrench[1]), float(wrench[2])
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(n)):
             raise ValueError(f"allocation: the wrench (X, Y, N) must be finite, got "
@@ -212,7 +205,27 @@ class JetAllocator:
             s = 1.0
         a = [s * t for t in turn]
         b = self._particular(x, y, 0.0)
+        null = self.null
+        if shortcut and self._every_jet_moves_mu:
+            # The common case first: the whole request fits (lambda = 1), i.e. every lower
+            # bound on mu is below every upper bound. With this margin each of the LP's
+            # ratios is > 1, so it would give lambda = 1 and these same bounds (the same
+            # floats: q * 1.0 = q); tests/systems/test_allocation_fast.py checks it.
+            lows, highs = [], []
+            for ai, bi, ni in zip(a, b, null):
+                q = -bi / ni
+                if ni > 0:
+                    lows.append(-ai / ni + q)
+                    highs.append((1.0 - ai) / ni + q)
+                else:
+                    lows.append((1.0 - ai) / ni + q)
+                    highs.append(-ai / ni + q)
+            mu_low, mu_high = max(lows), min(highs)
+            if mu_low + 1e-12 < mu_high:
+                mu = min(max(0.0, mu_low), mu_high)
+                return [min(max(ai + bi + mu * ni, 0.0), 1.0) * max_thrust
+                        for ai, bi, ni in zip(a, b, null)]
         lam, mu_low, mu_high = self._largest_fraction(a, b, 1.0)
         mu = min(max(0.0, mu_low), mu_high) if mu_low <= mu_high else 0.5 * (mu_low + mu_high)
         return [min(max(ai + lam * bi + mu * ni, 0.0), 1.0) * max_thrust
-                for ai, bi, ni in zip(a, b, self.null)]
+                for ai, bi, ni in zip(a, b, null)]

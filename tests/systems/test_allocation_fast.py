@@ -37,3 +37,21 @@ def test_yaw_limit_by_hand():
     assert allocator._yaw_down == pytest.approx(-expected, rel=1e-9)
     thrusts = allocator.allocate((0.0, 0.0, 10.0), 0.5)  # far beyond reach
     assert allocator.B @ thrusts == pytest.approx([0.0, 0.0, 0.5 * expected], abs=1e-12)
+
+
+@pytest.mark.parametrize("toe, angles", [(30.0, [45.0, 135.0, 225.0, 315.0]),
+                                         (60.0, [30.0, 150.0, 200.0, 340.0])])
+def test_the_whole_request_shortcut_gives_the_lps_thrusts_to_the_last_bit(toe, angles):
+    # When the whole request fits, allocate() skips the LP's 16 ratios; the thrusts must be
+    # the very floats the LP step gives, whether the request fits (most of these) or not.
+    allocator = JetAllocator(allocation_matrix(JetParameters(toe_angle_deg=toe,
+                                                             position_angles_deg=angles)))
+    rng = np.random.default_rng(9)
+    fits = 0
+    for _ in range(3000):
+        wrench = rng.normal(size=3) * rng.choice([0.001, 0.05, 0.2, 1.0])
+        fast = allocator.allocate(wrench, 0.5)
+        loop = np.array(allocator._allocate(wrench, 0.5, shortcut=False))
+        assert np.array_equal(fast, loop), wrench
+        fits += bool(np.allclose(allocator.B @ fast, wrench, atol=1e-12))
+    assert 500 < fits < 2500  # both cases were exercised
