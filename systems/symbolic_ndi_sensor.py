@@ -4,8 +4,9 @@ The noise model is :class:`systems.ndi_sensor.NdiSensor`'s (and its pure
 functions' :func:`~systems.ndi_sensor.noisy_pose` and
 :func:`~systems.ndi_sensor.delivered_sample`): the true pose plus scaled
 Gaussian noise, sampled periodically and delivered after a fixed latency. Here
-no Python runs during a simulation: the sampling is two ``ZeroOrderHold``\\ s,
-the noise and the delivery one ``SymbolicVectorSystem`` evaluated by Drake in C++.
+no Python runs during a simulation: the sampling is one ``ZeroOrderHold`` of
+two samples, the noise and the delivery one ``SymbolicVectorSystem`` evaluated by
+Drake in C++.
 
 It covers the common case only, and the ``ndi`` sensor kind builds it there:
 no dropouts (``dropout_probability`` 0), no occlusion zones, and a latency
@@ -36,17 +37,18 @@ _SAMPLE = 5  # a held sample: x, y, psi (noisy) [m, m, rad], valid flag [-], sam
 class SymbolicNdiSensor(Diagram):
     """Sampled, noisy, delayed pose measurement, without dropouts, in Drake primitives.
 
-    Inside: ``latest`` and ``previous``, two ``ZeroOrderHold``\\ s at the
-    sampling rate (the newest sample and the one before it; each row is
-    (x, y, psi, valid, t_sample), and both start as an empty slot at t = 0 with
-    valid 0), and ``model``: one ``SymbolicVectorSystem`` (fed by a
-    ``Multiplexer``, split by a ``Demultiplexer``) whose outputs are
+    Inside: ``held``, a ``ZeroOrderHold`` at the sampling rate of two rows
+    (x, y, psi, valid, t_sample): the newest sample and the one before it (both
+    start as an empty slot at t = 0 with valid 0), and ``model``: one
+    ``SymbolicVectorSystem`` (fed by a ``Multiplexer``, split by a
+    ``Demultiplexer``) whose outputs are
 
-    - the sample to hold now: the true pose plus sigma times the noise
-      (:func:`~systems.ndi_sensor.noisy_pose`), valid 1 and the time t;
     - the delivered measurement: the newer held row with t_sample + latency <=
       t + 1e-9 (the test of :func:`~systems.ndi_sensor.delivered_sample`), else
-      the older one.
+      the older one;
+    - the rows to hold next: the sample to take now (the true pose plus sigma
+      times the noise, :func:`~systems.ndi_sensor.noisy_pose`; valid 1; the time
+      t), then the newer held row.
 
     A ``SymbolicVectorSystem`` beside a continuous plant needs continuous state
     (Drake evaluates every subsystem's derivatives), so ``model`` has one state
@@ -81,17 +83,14 @@ class SymbolicNdiSensor(Diagram):
                              "use NdiSensor")
         p = parameters
         builder = DiagramBuilder()
-        inputs = builder.AddNamedSystem("inputs", Multiplexer([6, 3, _SAMPLE, _SAMPLE]))
+        inputs = builder.AddNamedSystem("inputs", Multiplexer([6, 3, 2 * _SAMPLE]))
         model = builder.AddNamedSystem("model", _model(p))
-        outputs = builder.AddNamedSystem("outputs", Demultiplexer([3, 1, _SAMPLE]))
-        latest = builder.AddNamedSystem("latest", ZeroOrderHold(p.period, _SAMPLE))
-        previous = builder.AddNamedSystem("previous", ZeroOrderHold(p.period, _SAMPLE))
+        outputs = builder.AddNamedSystem("outputs", Demultiplexer([3, 1, 2 * _SAMPLE]))
+        held = builder.AddNamedSystem("held", ZeroOrderHold(p.period, 2 * _SAMPLE))
         builder.Connect(inputs.get_output_port(0), model.get_input_port(0))
         builder.Connect(model.get_output_port(0), outputs.get_input_port(0))
-        builder.Connect(outputs.get_output_port(2), latest.get_input_port(0))
-        builder.Connect(latest.get_output_port(0), previous.get_input_port(0))
-        builder.Connect(latest.get_output_port(0), inputs.get_input_port(2))
-        builder.Connect(previous.get_output_port(0), inputs.get_input_port(3))
+        builder.Connect(outputs.get_output_port(2), held.get_input_port(0))
+        builder.Connect(held.get_output_port(0), inputs.get_input_port(2))
         builder.ExportInput(inputs.get_input_port(0), "state")
         builder.ExportInput(inputs.get_input_port(1), "noise")
         builder.ExportOutput(outputs.get_output_port(0), "measured_pose")
@@ -129,12 +128,13 @@ class SymbolicNdiSensor(Diagram):
 
 def _model(p: NdiParameters) -> SymbolicVectorSystem:
     """Inputs: state (6), noise (3), the newer and the older held row (5 each). Outputs: the
-    delivered (x, y, psi) and valid flag, then the row to hold now (x, y, psi, 1, t)."""
+    delivered (x, y, psi) and valid flag, then the rows to hold next: (x, y, psi, 1, t) of
+    the sample taken now, and the newer held row."""
     t = Variable("t")
     state = [Variable(f"state_{i}") for i in range(6)]
     noise = [Variable(f"noise_{i}") for i in range(3)]
-    newer = [Variable(f"latest_{i}") for i in range(_SAMPLE)]
-    older = [Variable(f"previous_{i}") for i in range(_SAMPLE)]
+    newer = [Variable(f"newer_{i}") for i in range(_SAMPLE)]
+    older = [Variable(f"older_{i}") for i in range(_SAMPLE)]
     dummy = Variable("unused_state")
     sigma_xy, sigma_psi = p.position_rms / math.sqrt(2.0), math.radians(p.heading_rms_deg)
     delivered = newer[4] + p.latency <= t + 1e-9
@@ -142,4 +142,4 @@ def _model(p: NdiParameters) -> SymbolicVectorSystem:
         time=t, state=[dummy], input=state + noise + newer + older, dynamics=[0.0 * dummy],
         output=[*(if_then_else(delivered, newer[i], older[i]) for i in range(4)),
                 state[0] + sigma_xy * noise[0], state[1] + sigma_xy * noise[1],
-                state[2] + sigma_psi * noise[2], Expression(1.0), t])
+                state[2] + sigma_psi * noise[2], Expression(1.0), t, *newer])
