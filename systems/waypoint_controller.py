@@ -130,7 +130,11 @@ class WaypointController(LeafSystem):
         self._pose_port = self.DeclareVectorInputPort("measured_pose", 3)
         self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._mode_port = self.DeclareVectorInputPort("mode", 1)
-        self._estimate_index = self.DeclareDiscreteState(_ESTIMATE_SIZE)
+        # One group read and written every tick: the estimate, then the status and the
+        # mission status (index, reached, count, dwell); the output groups below hold
+        # copies of the last two pairs, rewritten only when they change.
+        self._memory_index = self.DeclareDiscreteState(
+            np.array([0.0] * _ESTIMATE_SIZE + [1.0, 0.0, 0.0, -1.0]))
         self._status_index = self.DeclareDiscreteState(np.array([1.0, 0.0]))
         self._thrust_index = self.DeclareDiscreteState(4)
         self._mission_index = self.DeclareDiscreteState(np.array([0.0, -1.0]))
@@ -215,10 +219,10 @@ class WaypointController(LeafSystem):
         measured = self._pose_port.Eval(context).tolist()
         valid = self._valid_port.Eval(context)[0] > 0.5
         state = context.get_discrete_state()
-        estimate = state.get_value(self._estimate_index).tolist()
-        status = state.get_value(self._status_index).tolist()
-        index, reached = int(status[0]), status[1]
-        mission = mission_before = state.get_value(self._mission_index).tolist()
+        memory = state.get_value(self._memory_index).tolist()
+        estimate = memory[:_ESTIMATE_SIZE]
+        index, reached = int(memory[_ESTIMATE_SIZE]), memory[_ESTIMATE_SIZE + 1]
+        mission = memory[_ESTIMATE_SIZE + 2:]
 
         holding = estimate[7] > p.max_dead_reckoning  # before this sample
         since = estimate[7] + p.period  # time since the last valid sample [s]
@@ -322,11 +326,13 @@ class WaypointController(LeafSystem):
                 thrusts = self._allocator.allocate_floats(wrench, self._jets.max_thrust)
             mission = (float(count), dwell)
         # (discrete_state starts as a copy of the state: unchanged groups need no write)
-        discrete_state.get_mutable_value(self._estimate_index)[:] = estimate
-        if index != status[0] or reached != status[1]:
+        before = memory[_ESTIMATE_SIZE:]
+        memory = [*estimate, index, reached, mission[0], mission[1]]
+        discrete_state.get_mutable_value(self._memory_index)[:] = memory
+        if index != before[0] or reached != before[1]:
             discrete_state.get_mutable_value(self._status_index)[:] = (index, reached)
         discrete_state.get_mutable_value(self._thrust_index)[:] = thrusts
-        if mission[0] != mission_before[0] or mission[1] != mission_before[1]:
+        if mission[0] != before[2] or mission[1] != before[3]:
             discrete_state.get_mutable_value(self._mission_index)[:] = mission
         if reached > 0.5:
             return EventStatus.ReachedTermination(self, "goal reached")
