@@ -131,26 +131,43 @@ class JetAllocator:
         """(lambda*, mu_low, mu_high): the largest lambda in [0, 1] for which some mu keeps
         every a_i + lambda b_i + mu n_i in [0, t_max] (lambda = 0 must be feasible), and
         the interval of such mu at lambda*."""
-        lows, highs = [], []  # mu >= p + q lambda, mu <= p + q lambda
+        # mu >= p + q lambda for each (p, q) of lows, mu <= P + Q lambda for each of highs
+        # (plain loops instead of min/max over generators: the same floats, faster).
+        ps, qs, big_ps, big_qs = [], [], [], []
         best = 1.0
         for ai, bi, ni in zip(a, b, self.null):
             if abs(ni) > 1e-12:
-                low, high = (-ai / ni, -bi / ni), ((t_max - ai) / ni, -bi / ni)
-                if ni < 0:
-                    low, high = high, low
-                lows.append(low)
-                highs.append(high)
+                q, zero, full = -bi / ni, -ai / ni, (t_max - ai) / ni
+                ps.append(full if ni < 0 else zero)
+                big_ps.append(zero if ni < 0 else full)
+                qs.append(q)
+                big_qs.append(q)
             elif bi > 1e-15:
-                best = min(best, (t_max - ai) / bi)
+                ratio = (t_max - ai) / bi
+                if ratio < best:
+                    best = ratio
             elif bi < -1e-15:
-                best = min(best, -ai / bi)
-        for p, q in lows:
-            for P, Q in highs:
-                if q - Q > 1e-15:
-                    best = min(best, (P - p) / (q - Q))
-        best = max(best, 0.0)
-        mu_low = max((p + q * best for p, q in lows), default=-math.inf)
-        mu_high = min((p + q * best for p, q in highs), default=math.inf)
+                ratio = -ai / bi
+                if ratio < best:
+                    best = ratio
+        highs = list(zip(big_ps, big_qs))
+        for p, q in zip(ps, qs):
+            for big_p, big_q in highs:
+                if q - big_q > 1e-15:
+                    ratio = (big_p - p) / (q - big_q)
+                    if ratio < best:
+                        best = ratio
+        if 0.0 > best:
+            best = 0.0
+        mu_low, mu_high = -math.inf, math.inf
+        for k, (p, q) in enumerate(zip(ps, qs)):
+            value = p + q * best
+            if k == 0 or value > mu_low:
+                mu_low = value
+        for k, (p, q) in enumerate(highs):
+            value = p + q * best
+            if k == 0 or value < mu_high:
+                mu_high = value
         return best, mu_low, mu_high
 
     def allocate(self, wrench, max_thrust: float) -> np.ndarray:

@@ -102,34 +102,48 @@ def wrap_angle(a: float) -> float:
 # tuples of floats, which keeps these per-tick functions free of numpy overhead.
 
 
-def segment_frame(p0, p1, position):
-    """(along-track s, cross-track e, segment length, direction alpha) of a point on p0 -> p1.
-
-    e is positive to the left of the segment.
-    """
+def segment_geometry(p0, p1) -> tuple[float, float, float, float]:
+    """(cos alpha, sin alpha, length, alpha) of the segment p0 -> p1; (1, 0, 0, 0) if empty."""
     dx, dy = p1[0] - p0[0], p1[1] - p0[1]
     length = math.hypot(dx, dy)
     if length > 0:
-        c, s, alpha = dx / length, dy / length, math.atan2(dy, dx)
-    else:
-        c, s, alpha = 1.0, 0.0, 0.0
+        return dx / length, dy / length, length, math.atan2(dy, dx)
+    return 1.0, 0.0, 0.0, 0.0
+
+
+def segment_geometries(waypoints) -> list[tuple[float, float, float, float] | None]:
+    """:func:`segment_geometry` of each segment k - 1 -> k at index k (None at 0): what the
+    per-tick functions below take as ``geometries`` to skip recomputing it."""
+    return [None] + [segment_geometry(p0, p1) for p0, p1 in zip(waypoints, waypoints[1:])]
+
+
+def segment_frame(p0, p1, position, geometry=None):
+    """(along-track s, cross-track e, segment length, direction alpha) of a point on p0 -> p1.
+
+    e is positive to the left of the segment. ``geometry``: the segment's
+    :func:`segment_geometry`, when known (the same values, not recomputed).
+    """
+    c, s, length, alpha = segment_geometry(p0, p1) if geometry is None else geometry
     rx, ry = position[0] - p0[0], position[1] - p0[1]
     return c * rx + s * ry, -s * rx + c * ry, length, alpha
 
 
 def advance_waypoint(waypoints: np.ndarray, index: int, position: np.ndarray,
-                     acceptance_radius: float, limit: int | None = None) -> int:
+                     acceptance_radius: float, limit: int | None = None,
+                     geometries=None) -> int:
     """Index of the active waypoint (the end of the active segment) after a step.
 
     Moves on while the robot is within the acceptance radius of the active
     waypoint or past it along its segment; never past the last waypoint, nor past
     ``limit`` (a mission's next target, which must be reached, not cut).
+    ``geometries``: :func:`segment_geometries` of the waypoints, when known.
     """
     last = len(waypoints) - 1
     index = max(1, min(index, last))
     stop = last if limit is None else max(1, min(limit, last))
     while index < stop:
-        s, _, length, _ = segment_frame(waypoints[index - 1], waypoints[index], position)
+        s, _, length, _ = segment_frame(waypoints[index - 1], waypoints[index], position,
+                                        None if geometries is None else geometries[index])
         gap = math.hypot(waypoints[index][0] - position[0], waypoints[index][1] - position[1])
         if gap <= acceptance_radius or s >= length:
             index += 1
@@ -139,9 +153,13 @@ def advance_waypoint(waypoints: np.ndarray, index: int, position: np.ndarray,
 
 
 def los_course(waypoints: np.ndarray, index: int, position: np.ndarray,
-               lookahead: float) -> tuple[float, float]:
-    """(desired course chi_d [rad], cross-track error e [m]) on segment index-1 -> index."""
-    s, e, _, alpha = segment_frame(waypoints[index - 1], waypoints[index], position)
+               lookahead: float, geometries=None) -> tuple[float, float]:
+    """(desired course chi_d [rad], cross-track error e [m]) on segment index-1 -> index.
+
+    ``geometries``: :func:`segment_geometries` of the waypoints, when known.
+    """
+    s, e, _, alpha = segment_frame(waypoints[index - 1], waypoints[index], position,
+                                   None if geometries is None else geometries[index])
     return wrap_angle(alpha + math.atan2(-e, lookahead)), e
 
 
@@ -210,16 +228,33 @@ def alpha_beta_step(estimate, measured, valid: bool, dt: float, alpha: float, be
             vx + gain * ex, vy + gain * ey, vpsi + gain * epsi)
 
 
-def corner_speed(p: ControllerParameters, waypoints, index: int) -> float:
-    """Speed [m/s] at which to pass waypoint ``index``: zero at the goal, slower at sharp turns."""
-    if index >= len(waypoints) - 1:
-        return 0.0
+def corner_cosine(waypoints, index: int) -> float | None:
+    """Cosine of the turn at inner waypoint ``index``; None next to a zero-length segment."""
     (x0, y0), (x1, y1), (x2, y2) = waypoints[index - 1], waypoints[index], waypoints[index + 1]
     ax, ay, bx, by = x1 - x0, y1 - y0, x2 - x1, y2 - y1
     na, nb = math.hypot(ax, ay), math.hypot(bx, by)
     if na == 0 or nb == 0:
+        return None
+    return (ax * bx + ay * by) / (na * nb)
+
+
+def corner_cosines(waypoints) -> list[float | None]:
+    """:func:`corner_cosine` at each inner waypoint (None at both ends): what
+    :func:`corner_speed` takes as ``cosines`` to skip recomputing it."""
+    n = len(waypoints)
+    return [corner_cosine(waypoints, k) if 0 < k < n - 1 else None for k in range(n)]
+
+
+def corner_speed(p: ControllerParameters, waypoints, index: int, cosines=None) -> float:
+    """Speed [m/s] at which to pass waypoint ``index``: zero at the goal, slower at sharp turns.
+
+    ``cosines``: :func:`corner_cosines` of the waypoints, when known.
+    """
+    if index >= len(waypoints) - 1:
+        return 0.0
+    cos_turn = corner_cosine(waypoints, index) if cosines is None else cosines[index]
+    if cos_turn is None:
         return p.cruise_speed
-    cos_turn = (ax * bx + ay * by) / (na * nb)
     return p.cruise_speed * max(p.min_corner_fraction, cos_turn)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -14,11 +15,13 @@ from systems.guidance import (
     ControllerParameters,
     advance_waypoint,
     alpha_beta_step,
+    corner_cosines,
     corner_speed,
     desired_speed,
     heading_for_force,
     los_course,
     segment_frame,
+    segment_geometries,
     translation_force,
     wrap_angle,
 )
@@ -61,8 +64,9 @@ class WaypointController(LeafSystem):
     leaves. Near a target it homes on it, as on the goal. The goal counts as
     reached only after every target.
 
-    The waypoints, converted once per plan to float pairs, and the target indices
-    live in cache entries of the Context (invalidated when their inputs change).
+    The waypoints, converted once per plan to float pairs, the target indices and
+    the segments' geometry live in a cache entry of the Context (invalidated when
+    the waypoints or target flags change).
 
     .. pydrake_system::
         name: WaypointController
@@ -118,14 +122,15 @@ class WaypointController(LeafSystem):
         self._sphere = sphere
         self._jets = jets
         self._allocator = JetAllocator(allocation_matrix(jets))
-        self._drag = lambda speed: surge_drag(sphere, speed)
+        self._drag = functools.partial(surge_drag, sphere)  # drag [N] at a speed [m/s]
         self._waypoints_port = self.DeclareAbstractInputPort(
             "waypoints", Value(np.zeros((0, 2))))
         self._flags_port = self.DeclareAbstractInputPort(
             "target_flags", Value(np.zeros(0, dtype=bool)))
         self._route_cache = self.DeclareCacheEntry(
             "(waypoints as (x, y) float pairs, indices of the target waypoints)",
-            ValueProducer(allocate=lambda: AbstractValue.Make(([], [])), calc=self._calc_route),
+            ValueProducer(allocate=lambda: AbstractValue.Make(([], [], [], [])),
+                          calc=self._calc_route),
             {self._flags_port.ticket(), self._waypoints_port.ticket()})
         self._pose_port = self.DeclareVectorInputPort("measured_pose", 3)
         self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
@@ -169,14 +174,16 @@ class WaypointController(LeafSystem):
 
     def _calc_route(self, context, value) -> None:
         """(The waypoints as a list of float pairs, the indices of the flagged waypoints in
-        order): the cache entry's calc, one Eval a tick for both."""
+        order, the segments' geometry, the corners' cosines): the cache entry's calc, one
+        Eval a tick for all (computed once per plan, not each tick)."""
         waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float).reshape(-1, 2)
         flags = np.asarray(self._flags_port.Eval(context) if self._flags_port.HasValue(context)
                            else np.zeros(0, dtype=bool), dtype=bool).reshape(-1)
         if flags.size and flags.size != len(waypoints):
             raise ValueError(f"target_flags: {flags.size} flags for {len(waypoints)} waypoints")
-        value.set_value(([(float(x), float(y)) for x, y in waypoints],
-                         [int(k) for k in np.flatnonzero(flags)]))
+        path = [(float(x), float(y)) for x, y in waypoints]
+        value.set_value((path, [int(k) for k in np.flatnonzero(flags)],
+                         segment_geometries(path), corner_cosines(path)))
 
     def _brake(self, estimate: list[float]) -> list[float] | tuple[float, ...]:
         """Jet thrusts that brake a coasting robot without measurements; updates the estimate.
@@ -215,7 +222,7 @@ class WaypointController(LeafSystem):
             on_land = self._mode_port.Eval(context)[0] < 0.5
             p = self._p_land if on_land else self._p
             coasting = not on_land
-        path, targets = self._route_cache.Eval(context)
+        path, targets, geometries, cosines = self._route_cache.Eval(context)
         measured = self._pose_port.Eval(context).tolist()
         valid = self._valid_port.Eval(context)[0] > 0.5
         state = context.get_discrete_state()
@@ -261,7 +268,8 @@ class WaypointController(LeafSystem):
                         u_d = desired_speed(p, gap)
             if course is None:
                 upcoming = targets[count] if count < len(targets) else None
-                index = advance_waypoint(path, index, position, radius, upcoming)
+                index = advance_waypoint(path, index, position, radius, upcoming,
+                                         geometries)
                 if upcoming is not None and index == upcoming:
                     tx, ty = path[index]
                     gap = math.hypot(tx - x, ty - y)
@@ -274,7 +282,8 @@ class WaypointController(LeafSystem):
                             dwell, course, u_d = 0.0, 0.0, 0.0
                         else:
                             upcoming = targets[count] if count < len(targets) else None
-                            index = advance_waypoint(path, index, position, radius, upcoming)
+                            index = advance_waypoint(path, index, position, radius, upcoming,
+                                         geometries)
             if course is None:
                 goal = path[-1]
                 distance = math.hypot(goal[0] - x, goal[1] - y)
@@ -304,15 +313,17 @@ class WaypointController(LeafSystem):
                     else:
                         passed = False
                         if index == last or at_target:
-                            s, _, length, _ = segment_frame(path[index - 1], aim, position)
+                            s, _, length, _ = segment_frame(path[index - 1], aim, position,
+                                                            geometries[index])
                             passed = s >= length
                         if (index == last or at_target) and (aim_distance <= p.lookahead
                                                              or passed):
                             course = math.atan2(aim[1] - y, aim[0] - x)  # home on it
                         else:
-                            course, _ = los_course(path, index, position, p.lookahead)
+                            course, _ = los_course(path, index, position, p.lookahead,
+                                                   geometries)
                         u_d = desired_speed(p, stop_distance, aim_distance,
-                                            corner_speed(p, path, index))
+                                            corner_speed(p, path, index, cosines))
             if course is not None:
                 desired = (u_d * math.cos(course), u_d * math.sin(course))
                 force = translation_force(self._drag, p.velocity_kp, desired, (vx, vy))

@@ -7,11 +7,14 @@ from systems.guidance import (
     ControllerParameters,
     advance_waypoint,
     alpha_beta_update,
+    corner_cosines,
     corner_speed,
     cross_track_distance,
     desired_speed,
     heading_for_force,
     los_course,
+    segment_frame,
+    segment_geometries,
     translation_force,
 )
 
@@ -79,3 +82,26 @@ def test_bad_controller_parameters():
         ControllerParameters(period=0.0)
     with pytest.raises(ValueError, match="controller.estimator_alpha"):
         ControllerParameters(estimator_alpha=1.5)
+
+
+def test_precomputed_geometry_gives_the_same_values_to_the_last_bit():
+    # The controller computes each segment's geometry and each corner's cosine once per
+    # plan; with them the per-tick functions must return exactly what they compute alone.
+    rng = np.random.default_rng(5)
+    p = ControllerParameters()
+    for _ in range(200):
+        path = [tuple(map(float, v)) for v in rng.uniform(-3, 3, size=(rng.integers(2, 7), 2))]
+        if rng.random() < 0.2:  # a repeated waypoint: a zero-length segment
+            path.insert(1, path[0])
+        geometries, cosines = segment_geometries(path), corner_cosines(path)
+        for _ in range(5):
+            position = tuple(map(float, rng.uniform(-3, 3, size=2)))
+            index = int(rng.integers(1, len(path)))
+            radius = float(rng.uniform(0, 2))
+            assert (advance_waypoint(path, index, position, radius, None, geometries)
+                    == advance_waypoint(path, index, position, radius))
+            assert (los_course(path, index, position, 0.1, geometries)
+                    == los_course(path, index, position, 0.1))
+            assert (segment_frame(path[index - 1], path[index], position, geometries[index])
+                    == segment_frame(path[index - 1], path[index], position))
+            assert corner_speed(p, path, index, cosines) == corner_speed(p, path, index)
