@@ -168,6 +168,13 @@ class AcoParameters:
             tau <- (1 - rho)^c tau + (1 - (1 - rho)^c) tau0. Same random draws,
             less work per ant: faster per iteration, slightly different colonies
             (``scripts/bench_aco.py`` measures both).
+        corridor_polish: on a map with water (travel-time cost over the terrain
+            graph), move the colony's best walk to the exact fastest walk through
+            the portals of its route, a convex problem solved in closed form
+            (:mod:`planning.portal_route`); the faster of the two walks is the
+            result. Ours; default True. No effect without water (the paper's
+            colonies are unchanged there) or with a local search (which polishes
+            the same way).
 
     Q and step_length were chosen from a small sweep (Q in {1, 0.01} m, step in
     {0.01, 0.02, 0.05} m) on the two reference maps and 12 seeded random maps;
@@ -188,6 +195,7 @@ class AcoParameters:
     local_search: str = "none"
     routes: int = 1
     batched: bool = False
+    corridor_polish: bool = True
 
     def __post_init__(self) -> None:
         check_colony_constants(self, ("step_length",))
@@ -200,6 +208,9 @@ class AcoParameters:
                                  "length, so they need local_search best or iteration")
         if not isinstance(self.batched, bool):
             raise ParameterError(f"batched: expected true or false, got {self.batched!r}")
+        if not isinstance(self.corridor_polish, bool):
+            raise ParameterError(f"corridor_polish: expected true or false, "
+                                 f"got {self.corridor_polish!r}")
 
     @classmethod
     def from_options(cls, options: dict[str, Any]) -> "AcoParameters":

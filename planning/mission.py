@@ -251,9 +251,14 @@ class LegPlanner:
             else:
                 from planning.aco import optimise_route
 
-                path = optimise_route(graph, route, self._parameters,
-                                      improved=(self.planner == "improved-aco"), seed=seed,
-                                      cost=self.travel).path
+                colony = optimise_route(graph, route, self._parameters,
+                                        improved=(self.planner == "improved-aco"), seed=seed,
+                                        cost=self.travel)
+                path = colony.path
+                if self.travel is not None and self._parameters.corridor_polish:
+                    from planning.portal_route import polish_walk
+
+                    path = polish_walk(graph, route, colony.gammas).path
             return np.asarray(path, dtype=float), [k + 1 for k in route]
         path, _, route = planners._REGISTERED[self.planner](graph, dict(self._options))
         return np.asarray(path, dtype=float), [k + 1 for k in route]

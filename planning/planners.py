@@ -18,7 +18,10 @@ a map with water the MAKLINK graph is refined at the shoreline
 (:mod:`planning.terrain`) and ``dijkstra``, the colonies and ``gcs`` minimise the
 travel time over it, while ``visibility`` stays the shortest-distance path (the
 baseline), reported with its travel time. ``route`` then numbers the portals of
-the refined graph, not MAKLINK links.
+the refined graph, not MAKLINK links. On such a map the colonies' best walk is
+then moved to the exact fastest walk through its route's portals
+(``AcoParameters.corridor_polish``, default on, :mod:`planning.portal_route`), a
+documented post-step; maps without water never take it.
 
 A map with ``targets`` (or a call with ``order``) is a multi-target mission
 (:mod:`planning.mission`): the planner plans its legs and ``order`` (default
@@ -98,8 +101,10 @@ class PlanResult:
         order_history: best-so-far mission cost per iteration of an order colony, else None.
         local_search: the ant colonies' local search mode (``none``, ``best``,
             ``iteration``), else None.
-        length_before_polish: with a local search, the colony's grid walk length [m].
-        path_before_polish: with a local search, the colony's grid walk [m].
+        length_before_polish: with a local search or the corridor post-step (maps with
+            water), the colony's grid walk length [m].
+        path_before_polish: with a local search or the corridor post-step, the colony's
+            grid walk [m].
         route_candidates: with a local search, the routes compared, best first:
             (1-based link numbers, polished length [m]).
         travel_time_s: planned travel time of the path under the cost model [s]
@@ -288,21 +293,31 @@ def _plan(spec, planner, seed, aco_options, cost: TravelCost, t0: float) -> Plan
     )
     history, iteration_best = result.history, result.iteration_best
     length = result.length
+    path, gammas = result.path, result.gammas
+    before: dict[str, Any] = {}
     if not cost.uniform:  # the colony's costs are land-equivalent lengths: report seconds
         history = [h / cost.land_speed for h in history]
         iteration_best = [h / cost.land_speed for h in iteration_best]
-        length = _length(result.path)
+        if parameters.corridor_polish:  # the post-step (AcoParameters.corridor_polish)
+            from planning.portal_route import polish_walk
+
+            walk = polish_walk(graph, route, result.gammas)
+            before = {"length_before_polish": _length(result.path),
+                      "path_before_polish": result.path}
+            path, gammas = walk.path, walk.gammas
+        length = _length(path)
     return PlanResult(
         planner,
-        result.path,
+        path,
         length,
         [k + 1 for k in route],
         time.perf_counter() - t0,
         history=history,
         iteration_best=iteration_best,
         best_iteration=result.best_iteration,
-        gammas=result.gammas,
+        gammas=gammas,
         graph=graph,
+        **before,
     )
 
 

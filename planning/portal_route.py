@@ -1,0 +1,181 @@
+"""Travel time along a route of portals, in closed form, and its exact minimum.
+
+On a map with water the planners over the terrain graph (:mod:`planning.terrain`)
+walk S -> P_1 -> ... -> P_d -> T with P_i = P0_i + Gamma_i (P1_i - P0_i) on the
+route's portals. Consecutive portals bound one convex, terrain-pure piece, so each
+step lies inside that piece and moves at its terrain's speed:
+
+    time(Gamma) = sum_k w_k |P_(k+1) - P_k| + crossing_time x (shore portals)   [s]
+
+with w_k [s/m] the piece's time per metre (:meth:`TerrainGraph.leg_weight`). No
+shapely call is needed per evaluation. For a fixed route the time is a sum of
+weighted norms of affine functions of Gamma, hence convex on the box [0, 1]^d:
+:func:`optimise_gammas` reaches the route's optimum from any start (projected
+Newton with a tridiagonal Hessian on a smoothed norm, then the exact norm).
+
+The closed form never exceeds the cost model's time of the same walk
+(:meth:`planning.cost.TravelCost.path_time`): the two agree except for a step
+that runs exactly along a shoreline portal, which the cost model moves at the
+faster speed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from planning.terrain import TerrainGraph
+
+#: Smoothing lengths of the norm [m, relative to the map size], coarse to fine; the last
+#: is the exact norm's optimum to well under a micrometre on any map of this project.
+_SMOOTHING = (1e-3, 1e-5, 1e-7, 1e-9)
+_MAX_NEWTON = 60
+
+
+@dataclasses.dataclass
+class PortalRoute:
+    """A route of portals with what its closed-form time needs.
+
+    Attributes:
+        route: 0-based portal indices from S to T.
+        p0, p1: the portals' ends, d x 2 [m].
+        start, goal: S and T [m].
+        weights: time per metre [s/m] of each of the d + 1 steps.
+        fixed_time: crossing time of the route's shoreline portals [s].
+    """
+
+    route: list[int]
+    p0: np.ndarray
+    p1: np.ndarray
+    start: np.ndarray
+    goal: np.ndarray
+    weights: np.ndarray
+    fixed_time: float
+
+    @classmethod
+    def of(cls, graph: TerrainGraph, route: list[int]) -> "PortalRoute":
+        """The route ``route`` (0-based portals, consecutive ones bounding a common piece)."""
+        nodes = [graph.start_node, *route, graph.goal_node]
+        weights = np.array([graph.leg_weight(a, b) for a, b in zip(nodes[:-1], nodes[1:])])
+        p0 = np.array([graph.links[k].p0 for k in route], dtype=float).reshape(-1, 2)
+        p1 = np.array([graph.links[k].p1 for k in route], dtype=float).reshape(-1, 2)
+        fixed = graph.cost.crossing_time * graph.shore_count(route)
+        return cls(list(route), p0, p1, np.asarray(graph.nodes[graph.start_node], float),
+                   np.asarray(graph.nodes[graph.goal_node], float), weights, float(fixed))
+
+    def path(self, gammas) -> np.ndarray:
+        """The walk S, P_1(Gamma_1), ..., P_d(Gamma_d), T [m]."""
+        g = np.asarray(gammas, dtype=float).reshape(-1)
+        return np.vstack([self.start, self.p0 + g[:, None] * (self.p1 - self.p0), self.goal])
+
+    def time(self, gammas) -> float:
+        """Travel time [s] of the walk through ``gammas``, crossing time included."""
+        steps = np.diff(self.path(gammas), axis=0)
+        return float(self.weights @ np.hypot(steps[:, 0], steps[:, 1])) + self.fixed_time
+
+
+def _newton(route: PortalRoute, g: np.ndarray, eps: float, tolerance: float) -> np.ndarray:
+    """Projected Newton (Bertsekas) on the eps-smoothed time over the box [0, 1]^d."""
+    e = route.p1 - route.p0
+    w = route.weights
+    d = len(g)
+
+    def value(gs: np.ndarray) -> float:
+        v = np.diff(route.path(gs), axis=0)
+        return float(w @ np.sqrt(np.einsum("ij,ij->i", v, v) + eps * eps))
+
+    f = value(g)
+    for _ in range(_MAX_NEWTON):
+        v = np.diff(route.path(g), axis=0)  # d + 1 steps
+        n = np.sqrt(np.einsum("ij,ij->i", v, v) + eps * eps)
+        u = v / n[:, None]
+        # d/dGamma_i: step i - 1 ends at P_i (+e_i), step i starts there (-e_i).
+        grad = w[:-1] * np.einsum("ij,ij->i", u[:-1], e) - w[1:] * np.einsum("ij,ij->i", u[1:], e)
+        # Hessian of w |v|_eps is w (I - u u^T) / n.
+        def quad(k: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+            ua, ub = np.einsum("ij,ij->i", u[k], a), np.einsum("ij,ij->i", u[k], b)
+            return w[k] * (np.einsum("ij,ij->i", a, b) - ua * ub) / n[k]
+
+        idx = np.arange(d)
+        diag = quad(idx, e, e) + quad(idx + 1, e, e)
+        off = -quad(idx[1:], e[:-1], e[1:]) if d > 1 else np.zeros(0)
+        active = ((g <= 0.0) & (grad > 0)) | ((g >= 1.0) & (grad < 0))
+        free = ~active
+        step = np.zeros(d)
+        if np.any(free):
+            h = np.diag(diag) + np.diag(off, 1) + np.diag(off, -1)
+            h = h[np.ix_(free, free)]
+            h[np.diag_indices_from(h)] += 1e-12 * max(1.0, float(np.max(np.abs(diag))))
+            try:
+                step[free] = np.linalg.solve(h, grad[free])
+            except np.linalg.LinAlgError:
+                step[free] = grad[free]
+        step[active] = grad[active]  # scaled gradient on the active bounds
+        t = 1.0
+        improved = False
+        while t > 1e-12:
+            trial = np.clip(g - t * step, 0.0, 1.0)
+            ft = value(trial)
+            if ft < f - 1e-4 * float(grad @ (g - trial)) or ft < f - 1e-15 * abs(f):
+                improved = True
+                break
+            t *= 0.5
+        if not improved:
+            break
+        change = f - ft
+        g, f = trial, ft
+        if change <= tolerance * max(1.0, abs(f)):
+            break
+    return g
+
+
+def optimise_gammas(route: PortalRoute, gammas=None) -> tuple[np.ndarray, float]:
+    """The route's fastest walk: (Gamma of each portal, travel time [s]).
+
+    Starts from ``gammas`` (default the midpoints), never returns a slower walk than it.
+    """
+    d = len(route.route)
+    start = np.full(d, 0.5) if gammas is None else np.clip(np.asarray(gammas, float), 0.0, 1.0)
+    if d == 0:
+        return np.zeros(0), route.time(np.zeros(0))
+    scale = max(1.0, float(np.max(np.abs(np.vstack([route.p0, route.p1])))))
+    g = start.copy()
+    for eps in _SMOOTHING:
+        g = _newton(route, g, eps * scale, 1e-14)
+    best, t_start = route.time(g), route.time(start)
+    return (g, best) if best <= t_start else (start, t_start)
+
+
+@dataclasses.dataclass
+class PolishedWalk:
+    """The faster of a walk and its route's optimum, timed by the cost model.
+
+    Attributes:
+        path: the walk S, P_1, ..., P_d, T [m].
+        gammas: Gamma of each portal.
+        travel_time_s: its travel time under :meth:`TravelCost.path_time` [s].
+        polished: False when the given walk was kept (it was not slower).
+    """
+
+    path: np.ndarray
+    gammas: list[float]
+    travel_time_s: float
+    polished: bool
+
+
+def polish_walk(graph: TerrainGraph, route: list[int], gammas) -> PolishedWalk:
+    """The colony's walk through ``gammas`` on ``route``, or the route's fastest walk if faster.
+
+    Both are timed by the graph's cost model (:meth:`TravelCost.path_time`), which is
+    what the planners report, so the result is never slower than the given walk.
+    """
+    portal_route = PortalRoute.of(graph, route)
+    given = np.clip(np.asarray(gammas, dtype=float).reshape(-1), 0.0, 1.0)
+    g, _ = optimise_gammas(portal_route, given)
+    cost = graph.cost
+    before_path, after_path = portal_route.path(given), portal_route.path(g)
+    before, after = cost.path_time(before_path), cost.path_time(after_path)
+    if after < before:
+        return PolishedWalk(after_path, [float(x) for x in g], float(after), True)
+    return PolishedWalk(before_path, [float(x) for x in given], float(before), False)
