@@ -11,8 +11,14 @@ One object, :class:`TravelCost`, defines what a path costs:
   and only the reported ``travel_time_s`` is new.
 - A point on the shoreline counts as water (:func:`planning.maps.water_region`),
   but a stretch of path that runs *along* the shoreline (within
-  ``SHORE_TOLERANCE``) moves at the faster of the two speeds (the usual
-  weighted-region convention) and belongs to neither terrain: it is no crossing.
+  ``SHORE_TOLERANCE``) is the limit of paths just inside either terrain: it
+  counts as whichever terrain makes the whole path fastest, crossings included
+  (:meth:`TravelCost.terrain_sequence`). Alone, or between the two terrains, it
+  moves at the faster speed; between two stretches of the slower terrain it is
+  swum (or walked) at the faster speed only when that saves more than the two
+  crossings it then costs. (Until issue 11's second session it always moved at
+  the faster speed with no crossing, which let a walk along the shore run at the
+  water's speed for free.)
 - A crossing is a change of terrain along the path. Touching the shoreline and
   turning back is not a crossing.
 
@@ -187,17 +193,10 @@ class TravelCost:
         return (length - wet - along) / self.land_speed + wet / self.water_speed \
             + along / fastest
 
-    def terrain_sequence(self, path) -> list[bool]:
-        """The terrains (True: water) a polyline passes through, in order, repeats merged.
-
-        Stretches along the shoreline belong to neither terrain; stretches shorter
-        than ``CROSSING_TOLERANCE`` (a graze of a shoreline corner, solver rounding)
-        are merged into their neighbours.
-        """
-        points = np.asarray(path, dtype=float).reshape(-1, 2)
-        if self.water is None:
-            return [False]
-        runs: list[list] = []  # [in water, length]
+    def _runs(self, points: np.ndarray) -> list[list]:
+        """The stretches of a polyline in order: [kind, length [m]], kind 0 land, 1 water,
+        2 along the shoreline (within ``SHORE_TOLERANCE``); repeats merged."""
+        runs: list[list] = []
         for a, b in zip(points[:-1], points[1:]):
             length = float(np.hypot(*(b - a)))
             if length == 0.0:
@@ -216,27 +215,64 @@ class TravelCost:
                     continue
                 mid = Point(a + 0.5 * (t0 + t1) * (b - a))
                 if self._shore.distance(mid) <= SHORE_TOLERANCE:
-                    continue  # runs along the shoreline: neither terrain, no crossing
-                wet = bool(self.water.covers(mid))
-                if runs and runs[-1][0] == wet:
+                    kind = 2
+                else:
+                    kind = int(bool(self.water.covers(mid)))
+                if runs and runs[-1][0] == kind:
                     runs[-1][1] += piece
                 else:
-                    runs.append([wet, piece])
-        while len(runs) > 1:
-            k = min(range(len(runs)), key=lambda i: runs[i][1])
-            if runs[k][1] >= CROSSING_TOLERANCE:
-                break
-            runs.pop(k)
-            merged: list[list] = []
-            for run in runs:
-                if merged and merged[-1][0] == run[0]:
-                    merged[-1][1] += run[1]
-                else:
-                    merged.append(run)
-            runs = merged
+                    runs.append([kind, piece])
+        return runs
+
+    def _labelled(self, path) -> tuple[list[bool], float]:
+        """The terrains (True: water) a polyline passes through, and the time [s] its
+        stretches along the shoreline take beyond the faster speed.
+
+        A stretch along the shoreline, and a stretch of one terrain shorter than
+        ``CROSSING_TOLERANCE`` (a graze of a corner, rounding), may count as either
+        terrain: it is the limit of paths just inside either. Each such stretch takes
+        the terrain that makes the path fastest, crossings included (a short dynamic
+        programme; ties go to fewer crossings): a walk along the shore between two
+        stretches of sand stays on the sand unless swimming it saves more than two
+        crossing times. A shoreline stretch labelled with the slower terrain moves at
+        that terrain's speed; :meth:`segment_times` counts it at the faster one.
+        """
+        points = np.asarray(path, dtype=float).reshape(-1, 2)
+        if self.water is None:
+            return [False], 0.0
+        runs = self._runs(points)
         if not runs:
-            return [bool(self.in_water(points[0]))]
-        return [wet for wet, _ in runs]
+            return [bool(self.in_water(points[0]))], 0.0
+        fast_water = self.water_speed >= self.land_speed
+        slow_penalty = abs(1.0 / self.land_speed - 1.0 / self.water_speed)  # [s/m]
+        # best[label] = (time, crossings, labels so far)
+        best: dict[bool, tuple[float, int, list[bool]]] = {}
+        for kind, length in runs:
+            free = kind == 2 or length < CROSSING_TOLERANCE
+            labels = (False, True) if free else (bool(kind),)
+            new: dict[bool, tuple[float, int, list[bool]]] = {}
+            for label in labels:
+                extra = length * slow_penalty if kind == 2 and label != fast_water else 0.0
+                if not best:
+                    new[label] = (extra, 0, [label])
+                    continue
+                options = []
+                for previous, (t, n, seq) in best.items():
+                    change = previous != label
+                    options.append((t + extra + change * self.crossing_time, n + change,
+                                    seq if not change else seq + [label]))
+                new[label] = min(options, key=lambda o: (o[0], o[1]))
+            best = new
+        t, _, seq = min(best.values(), key=lambda o: (o[0], o[1]))
+        return seq, t - self.crossing_time * (len(seq) - 1)
+
+    def terrain_sequence(self, path) -> list[bool]:
+        """The terrains (True: water) a polyline passes through, in order, repeats merged.
+
+        Stretches along the shoreline and stretches shorter than ``CROSSING_TOLERANCE``
+        count as whichever terrain makes the path fastest (see :meth:`_labelled`).
+        """
+        return self._labelled(path)[0]
 
     def crossings(self, path) -> int:
         """Number of shoreline crossings (changes of terrain) along a polyline."""
@@ -248,7 +284,10 @@ class TravelCost:
         if len(points) < 2:
             return 0.0
         moving = float(np.sum(self.segment_times(points[:-1], points[1:])))
-        return moving + self.crossing_time * self.crossings(points)
+        if self.water is None:
+            return moving
+        sequence, extra = self._labelled(points)
+        return moving + extra + self.crossing_time * (len(sequence) - 1)
 
     def path_cost(self, path) -> float:
         """The cost every planner minimises: the travel time [s] of a polyline."""

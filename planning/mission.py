@@ -258,7 +258,8 @@ class LegPlanner:
                 if self.travel is not None and self._parameters.corridor_polish:
                     from planning.portal_route import polish_walk
 
-                    path = polish_walk(graph, route, colony.gammas).path
+                    walk = polish_walk(graph, route, colony.gammas)
+                    path, route = walk.path, walk.route
             return np.asarray(path, dtype=float), [k + 1 for k in route]
         path, _, route = planners._REGISTERED[self.planner](graph, dict(self._options))
         return np.asarray(path, dtype=float), [k + 1 for k in route]

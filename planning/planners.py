@@ -304,7 +304,7 @@ def _plan(spec, planner, seed, aco_options, cost: TravelCost, t0: float) -> Plan
             walk = polish_walk(graph, route, result.gammas)
             before = {"length_before_polish": _length(result.path),
                       "path_before_polish": result.path}
-            path, gammas = walk.path, walk.gammas
+            path, gammas, route = walk.path, walk.gammas, walk.route
         length = _length(path)
     return PlanResult(
         planner,

@@ -25,7 +25,7 @@ import dataclasses
 
 import numpy as np
 
-from planning.terrain import TerrainGraph
+from planning.terrain import TerrainGraph, shared_segment
 
 #: Smoothing lengths of the norm [m, relative to the map size], coarse to fine; the last
 #: is the exact norm's optimum to well under a micrometre on any map of this project.
@@ -147,35 +147,127 @@ def optimise_gammas(route: PortalRoute, gammas=None) -> tuple[np.ndarray, float]
     return (g, best) if best <= t_start else (start, t_start)
 
 
+def coarse_route(graph: TerrainGraph, route: list[int]) -> tuple[PortalRoute, list[int]]:
+    """The route through the parent pieces (before the shoreline strips were cut).
+
+    The steps of ``route`` lie in pieces of ``graph.cells``; consecutive steps in
+    strips of one parent piece are merged (the parent is convex, so the straight
+    step stays in it), and each remaining portal is replaced by the whole segment
+    the two parents share. Returns the coarse route (its ``route`` lists, for each
+    coarse portal, the fine portal of ``route`` it replaces) and the positions in
+    ``route`` of those fine portals. A route that leaves a parent and comes back
+    (walk, swim, walk) visits the same parent twice: the coarse route keeps both visits.
+    """
+    nodes = [graph.start_node, *route, graph.goal_node]
+    cells = [graph.step_cell(a, b) for a, b in zip(nodes[:-1], nodes[1:])]
+    parent = graph.cell_parent or tuple(range(len(graph.cells)))
+    parents = graph.parents or graph.cells
+    owners = [parent[c] for c in cells]
+    wet = [graph.cell_in_water[c] for c in cells]
+    kept = [i for i in range(len(route)) if owners[i] != owners[i + 1]]
+    p0, p1 = [], []
+    for i in kept:
+        ends = shared_segment(parents[owners[i]], parents[owners[i + 1]])
+        link = graph.links[route[i]]
+        if ends is None:
+            ends = (np.asarray(link.p0, float), np.asarray(link.p1, float))
+        p0.append(ends[0])
+        p1.append(ends[1])
+    steps = [0, *(i + 1 for i in kept)]
+    weights = np.array([graph.cost.weight(wet[k]) for k in steps])
+    changes = sum(wet[i] != wet[i + 1] for i in kept)
+    coarse = PortalRoute([route[i] for i in kept], np.array(p0, float).reshape(-1, 2),
+                         np.array(p1, float).reshape(-1, 2),
+                         np.asarray(graph.nodes[graph.start_node], float),
+                         np.asarray(graph.nodes[graph.goal_node], float), weights,
+                         float(graph.cost.crossing_time * changes))
+    return coarse, kept
+
+
+def _project(point: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> float:
+    e = p1 - p0
+    ee = float(e @ e)
+    return min(1.0, max(0.0, float((point - p0) @ e) / ee)) if ee > 0 else 0.0
+
+
+def crossed_portals(graph: TerrainGraph, path: np.ndarray) -> tuple[list[int], list[float]]:
+    """The portals a walk meets, in order, and its Gamma on each (consecutive repeats once).
+
+    Where the walk passes through a point shared by several portals (a corner) they
+    are listed in index order.
+    """
+    path = np.asarray(path, dtype=float)
+    p0 = np.array([link.p0 for link in graph.links], dtype=float).reshape(-1, 2)
+    p1 = np.array([link.p1 for link in graph.links], dtype=float).reshape(-1, 2)
+    e = p1 - p0
+    scale = max(1.0, float(np.max(np.abs(path))))
+    tol = 1e-9 * scale
+    hits: list[tuple[float, int, float]] = []
+    for s, (a, b) in enumerate(zip(path[:-1], path[1:])):
+        u = b - a
+        den = u[0] * e[:, 1] - u[1] * e[:, 0]
+        w = p0 - a
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (w[:, 0] * e[:, 1] - w[:, 1] * e[:, 0]) / den
+            g = (w[:, 0] * u[1] - w[:, 1] * u[0]) / den
+        length = float(np.hypot(*u))
+        lengths = np.hypot(e[:, 0], e[:, 1])
+        ok = (np.abs(den) > 1e-15 * length * lengths) \
+            & (t >= -tol / max(length, tol)) & (t <= 1 + tol / max(length, tol)) \
+            & (g >= -tol / lengths) & (g <= 1 + tol / lengths)
+        for k in np.flatnonzero(ok):
+            hits.append((s + min(1.0, max(0.0, float(t[k]))), int(k),
+                         min(1.0, max(0.0, float(g[k])))))
+    hits.sort(key=lambda h: (round(h[0] / 1e-9), h[1]))
+    route: list[int] = []
+    gammas: list[float] = []
+    for _, k, g in hits:
+        if route and route[-1] == k:
+            continue
+        route.append(k)
+        gammas.append(g)
+    return route, gammas
+
+
 @dataclasses.dataclass
 class PolishedWalk:
     """The faster of a walk and its route's optimum, timed by the cost model.
 
     Attributes:
-        path: the walk S, P_1, ..., P_d, T [m].
-        gammas: Gamma of each portal.
+        path: the walk S, ..., T [m].
+        route: the portals it meets (0-based), in order: the colony's route when the
+            given walk was kept.
+        gammas: Gamma of each portal of ``route``.
         travel_time_s: its travel time under :meth:`TravelCost.path_time` [s].
         polished: False when the given walk was kept (it was not slower).
     """
 
     path: np.ndarray
+    route: list[int]
     gammas: list[float]
     travel_time_s: float
     polished: bool
 
 
 def polish_walk(graph: TerrainGraph, route: list[int], gammas) -> PolishedWalk:
-    """The colony's walk through ``gammas`` on ``route``, or the route's fastest walk if faster.
+    """The colony's walk through ``gammas`` on ``route``, or a faster walk through its pieces.
 
-    Both are timed by the graph's cost model (:meth:`TravelCost.path_time`), which is
-    what the planners report, so the result is never slower than the given walk.
+    The walk is polished on :func:`coarse_route`: the fastest walk through the same
+    sequence of parent pieces (the terrain-pure pieces before the shoreline strips
+    were cut), from the colony's walk. Both are timed by the graph's cost model
+    (:meth:`TravelCost.path_time`), which is what the planners report, so the result
+    is never slower than the given walk.
     """
-    portal_route = PortalRoute.of(graph, route)
+    fine = PortalRoute.of(graph, route)
     given = np.clip(np.asarray(gammas, dtype=float).reshape(-1), 0.0, 1.0)
-    g, _ = optimise_gammas(portal_route, given)
+    walk = fine.path(given)
+    coarse, kept = coarse_route(graph, route)
+    start = [_project(walk[i + 1], coarse.p0[n], coarse.p1[n]) for n, i in enumerate(kept)]
+    g, _ = optimise_gammas(coarse, np.array(start, dtype=float))
     cost = graph.cost
-    before_path, after_path = portal_route.path(given), portal_route.path(g)
-    before, after = cost.path_time(before_path), cost.path_time(after_path)
+    polished = coarse.path(g)
+    before, after = cost.path_time(walk), cost.path_time(polished)
     if after < before:
-        return PolishedWalk(after_path, [float(x) for x in g], float(after), True)
-    return PolishedWalk(before_path, [float(x) for x in given], float(before), False)
+        crossed, crossed_gammas = crossed_portals(graph, polished)
+        return PolishedWalk(polished, crossed, crossed_gammas, float(after), True)
+    return PolishedWalk(walk, list(route), [float(x) for x in given], float(before), False)

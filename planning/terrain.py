@@ -39,6 +39,9 @@ from planning.cost import TravelCost
 from planning.maklink import GEOMETRY_TOLERANCE, FreeLink, MaklinkGraph, is_convex
 
 _MIN_AREA = 1e-12  # [m^2], faces smaller than this are rounding slivers
+#: Shoreline portals longer than this fraction of the map's larger side are divided and
+#: the pieces beside them cut into strips (:func:`shore_chords`).
+SHORE_SPACING_FRACTION = 0.1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -52,12 +55,24 @@ class TerrainGraph(MaklinkGraph):
         cell_in_water: for each piece, True when it lies in water.
         link_is_shore: for each portal, True when it is a piece of shoreline.
         cost: the cost model the weights were computed with.
+        parents: the terrain-pure convex pieces before the shoreline strips were cut
+            (:func:`shore_chords`); each piece of ``cells`` lies in one of them.
+        cell_parent: for each piece of ``cells``, the index of its parent in ``parents``.
     """
 
     maklink: MaklinkGraph
     cell_in_water: tuple[bool, ...]
     link_is_shore: tuple[bool, ...]
     cost: TravelCost
+    parents: tuple[Polygon, ...] = ()
+    cell_parent: tuple[int, ...] = ()
+
+    def step_cell(self, i: int, j: int) -> int:
+        """The piece a step between nodes i and j lies in (the fastest common one)."""
+        cells = self.node_cells(i) & self.node_cells(j)
+        if not cells:
+            raise ValueError(f"nodes {i} and {j} bound no common piece")
+        return min(sorted(cells), key=lambda c: self.cost.weight(self.cell_in_water[c]))
 
     def leg_weight(self, i: int, j: int) -> float:
         """Time per metre [s/m] of the piece shared by portals i and j (node indices)."""
@@ -123,9 +138,103 @@ def convex_pieces(face: Polygon) -> list[Polygon]:
     return pieces
 
 
-def build_terrain_graph(graph: MaklinkGraph, cost: TravelCost) -> TerrainGraph:
-    """Refine a MAKLINK graph at the shoreline of ``cost.water`` (see the module docstring)."""
+def shared_segment(a: Polygon, b: Polygon) -> tuple[np.ndarray, np.ndarray] | None:
+    """The segment two convex pieces share (its two ends), or None."""
+    common = a.intersection(b)
+    if common.length <= GEOMETRY_TOLERANCE or common.area > _MIN_AREA:
+        return None
+    parts = _lines(common)
+    if not parts:
+        return None
+    coords = np.vstack([np.asarray(g.coords) for g in parts])
+    direction = coords[-1] - coords[0]
+    if np.allclose(direction, 0):
+        direction = coords[1] - coords[0]
+    t = (coords - coords[0]) @ direction
+    p0, p1 = coords[int(np.argmin(t))], coords[int(np.argmax(t))]
+    if np.linalg.norm(p1 - p0) <= GEOMETRY_TOLERANCE:
+        return None
+    return p0, p1
+
+
+def shore_chords(pieces: list[Polygon], in_water: tuple[bool, ...], spacing: float
+                 ) -> list[LineString]:
+    """Chords that cut the pieces beside each long shoreline portal into strips.
+
+    A shoreline portal of length L > ``spacing`` is divided into ceil(L / spacing)
+    equal parts; at each division point the line perpendicular to the portal is
+    cut by the land piece and by the water piece on either side of it, giving
+    one chord through each (slightly overlong, so that noding splits the piece).
+    """
+    tree = shapely.STRtree(pieces)
+    chords: list[LineString] = []
+    for i, piece in enumerate(pieces):
+        for j in tree.query(piece, predicate="intersects"):
+            j = int(j)
+            if j <= i or in_water[i] == in_water[j]:
+                continue
+            ends = shared_segment(piece, pieces[j])
+            if ends is None:
+                continue
+            p0, p1 = ends
+            length = float(np.linalg.norm(p1 - p0))
+            parts = int(np.ceil(length / spacing - 1e-9))
+            if parts < 2:
+                continue
+            along = (p1 - p0) / length
+            normal = np.array([-along[1], along[0]])
+            for k in range(1, parts):
+                q = p0 + (k / parts) * (p1 - p0)
+                for side in (piece, pieces[j]):
+                    reach = 2.0 * float(np.hypot(side.bounds[2] - side.bounds[0],
+                                                 side.bounds[3] - side.bounds[1]))
+                    line = LineString([q - reach * normal, q + reach * normal])
+                    for chord in _lines(line.intersection(side)):
+                        a, b = np.asarray(chord.coords[0]), np.asarray(chord.coords[-1])
+                        if np.linalg.norm(b - a) <= GEOMETRY_TOLERANCE:
+                            continue
+                        grow = 1e-9 * max(1.0, reach) * (b - a) / np.linalg.norm(b - a)
+                        chords.append(LineString([a - grow, b + grow]))
+    return chords
+
+
+def _parent_of(piece: Polygon, parents, tree) -> int:
+    """The index of the parent piece that holds ``piece``."""
+    point = piece.representative_point()
+    hits = [int(k) for k in tree.query(point, predicate="intersects")]
+    if not hits:
+        hits = [int(tree.nearest(point))]
+    return max(hits, key=lambda k: parents[k].intersection(piece).area)
+
+
+def _cut(pieces: list[Polygon], chords: list[LineString], free) -> list[Polygon]:
+    """The pieces cut by the chords: noded together, polygonised, convex again."""
+    lines = [LineString(p.exterior.coords) for p in pieces] + chords
+    faces = [shapely.normalize(f) for f in polygonize(unary_union(lines))
+             if f.area > _MIN_AREA and free.contains(f.representative_point())]
+    out: list[Polygon] = []
+    for face in faces:
+        out += convex_pieces(face)
+    return out
+
+
+def build_terrain_graph(graph: MaklinkGraph, cost: TravelCost,
+                        shore_spacing: float | None | str = "default") -> TerrainGraph:
+    """Refine a MAKLINK graph at the shoreline of ``cost.water`` (see the module docstring).
+
+    Args:
+        graph: the MAKLINK graph on the obstacles.
+        cost: the cost model (its water and speeds).
+        shore_spacing: shoreline portals longer than this [m] are divided, and the
+            pieces on both sides cut across into strips (:func:`shore_chords`), so
+            that a path can leave a terrain and come back into it (walk, swim, walk)
+            through two different pieces; ``"default"``: ``SHORE_SPACING_FRACTION``
+            x the larger side of the map's bounds; None: no cuts.
+    """
     cspace = graph.cspace
+    if shore_spacing == "default":
+        x_min, y_min, x_max, y_max = cspace.map.bounds
+        shore_spacing = SHORE_SPACING_FRACTION * max(x_max - x_min, y_max - y_min)
     free = cspace.free
     water = cost.water
     lines = []
@@ -143,6 +252,15 @@ def build_terrain_graph(graph: MaklinkGraph, cost: TravelCost) -> TerrainGraph:
     for face in faces:
         pieces += convex_pieces(face)
     in_water = tuple(bool(cost.in_water(p.representative_point().coords[0])) for p in pieces)
+    parents, cell_parent = tuple(pieces), tuple(range(len(pieces)))
+    if water is not None and shore_spacing is not None:
+        chords = shore_chords(pieces, in_water, shore_spacing)
+        if chords:
+            pieces = _cut(pieces, chords, free)
+            parent_tree = shapely.STRtree(list(parents))
+            cell_parent = tuple(
+                _parent_of(p, parents, parent_tree) for p in pieces)
+            in_water = tuple(in_water[k] for k in cell_parent)
 
     # Portals: the boundary segments that two pieces share.
     tree = shapely.STRtree(pieces)
@@ -207,5 +325,7 @@ def build_terrain_graph(graph: MaklinkGraph, cost: TravelCost) -> TerrainGraph:
         cell_in_water=in_water,
         link_is_shore=tuple(is_shore),
         cost=cost,
+        parents=parents,
+        cell_parent=cell_parent,
     )
 

@@ -114,9 +114,23 @@ def test_travel_time_of_a_hand_computed_path_across_two_terrains():
     dip = [[0.5, 0.5], [0.5, 1.2], [1.5, 1.2], [1.5, 0.5]]
     assert cost.crossings(dip) == 2
     assert cost.path_time(dip) == pytest.approx(1.0 / 0.08 + 1.4 / 0.10 + 6.0)
-    # Along the shoreline: neither terrain, at the faster speed, no crossing.
-    assert cost.crossings([[0.2, 0.5], [0.2, 1.0], [1.8, 1.0], [1.8, 0.5]]) == 0
+    # Along the shoreline alone: the faster speed, no crossing.
     assert cost.path_time([[0.2, 1.0], [1.8, 1.0]]) == pytest.approx(1.6 / 0.10)
+    assert cost.crossings([[0.2, 1.0], [1.8, 1.0]]) == 0
+    # Along the shoreline between two stretches of sand: the fastest of walking it
+    # (2.6 m / 0.08 = 32.5 s) and swimming it (1.0 / 0.08 + 1.6 / 0.10 + 2 x 3 = 34.5 s).
+    beside = [[0.2, 0.5], [0.2, 1.0], [1.8, 1.0], [1.8, 0.5]]
+    assert cost.crossings(beside) == 0
+    assert cost.path_time(beside) == pytest.approx(2.6 / 0.08)
+    # With 0.5 s crossings swimming it wins: 12.5 + 16 + 1 = 29.5 s, two crossings.
+    quick = TravelCost.for_map(spec, RobotSpeeds(0.08, 0.10, 0.5))
+    assert quick.crossings(beside) == 2
+    assert quick.path_time(beside) == pytest.approx(1.0 / 0.08 + 1.6 / 0.10 + 1.0)
+    # From the shore into the land: the shore stretch is walked or swum, whichever is
+    # faster: swum, one crossing (0.2 / 0.10 + 0.5 / 0.08 + 3 = 11.25 s) vs walked
+    # (0.7 / 0.08 = 8.75 s): walked, no crossing.
+    assert cost.crossings([[1.0, 1.0], [1.2, 1.0], [1.2, 0.5]]) == 0
+    assert cost.path_time([[1.0, 1.0], [1.2, 1.0], [1.2, 0.5]]) == pytest.approx(0.7 / 0.08)
     # Touching the shoreline and turning back is no crossing.
     assert cost.crossings([[0.5, 0.5], [0.7, 1.0], [0.9, 0.5]]) == 0
 
@@ -146,12 +160,25 @@ def test_a_pond_inside_one_cell_is_cut_out():
     pond = [[0.8, 0.8], [1.2, 0.8], [1.2, 1.2], [0.8, 1.2]]
     spec = parse_map({**BASE, "start": [0.2, 0.2], "goal": [1.0, 1.0], "water": [pond]})
     cspace = build_configuration_space(spec)
-    graph = build_terrain_graph(build_maklink_graph(cspace), TravelCost.for_map(spec, SPEEDS))
+    cost = TravelCost.for_map(spec, SPEEDS)
+    graph = build_terrain_graph(build_maklink_graph(cspace), cost, shore_spacing=None)
     assert sum(graph.cell_in_water) == 1
     assert sum(c.area for c, w in zip(graph.cells, graph.cell_in_water) if w) == \
         pytest.approx(0.16)
     assert all(is_convex(c) for c in graph.cells)
     assert sum(graph.link_is_shore) == 4  # the pond's four sides
+    # With the shoreline strips (default spacing 0.2 m on this 2 m map) each 0.4 m side
+    # is halved and the pond cut in four by the chords through the midpoints.
+    strips = build_terrain_graph(build_maklink_graph(cspace), cost)
+    assert sum(strips.cell_in_water) == 4
+    assert sum(c.area for c, w in zip(strips.cells, strips.cell_in_water) if w) == \
+        pytest.approx(0.16)
+    assert all(is_convex(c) for c in strips.cells)
+    assert sum(strips.link_is_shore) == 8
+    # They are strips of one parent piece, the uncut pond.
+    wet_parents = {strips.cell_parent[k] for k, w in enumerate(strips.cell_in_water) if w}
+    assert len(wet_parents) == 1
+    assert strips.parents[wet_parents.pop()].area == pytest.approx(0.16)
 
 
 # ---------------------------------------------------------------- planners

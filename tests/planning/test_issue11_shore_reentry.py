@@ -9,12 +9,14 @@ along the shore over its 1 m depth):
 
     2 * sqrt(1 + d^2) / 0.05 + (8 - 2 d) / 0.10 + 2 * 3 = 120.641 s   (-24.6 %)
 
-Every planner returns the 160 s land path: the field is cut into one land piece and
-one water piece sharing one shoreline portal, and a path cannot visit the land piece
-(or the portal) twice, so land -> water -> land is not in the search space. gcs is
-documented as exact for the weighted-region problem; here it is 33 % slow. Not a
-small fix (the decomposition must allow re-entry), so this is marked xfail(strict):
-it turns into an XPASS failure the day it is fixed, and the marker must go then.
+Every planner returned the 160 s land path: the field was one land piece and one
+water piece sharing one shoreline portal, and a path cannot visit the land piece (or
+the portal) twice. Fixed in issue 11's second session: the pieces beside a long
+shoreline portal are cut across into strips (planning.terrain.shore_chords), so the
+swim leaves from one land strip and lands on another, and the colonies' post-step
+polishes through the uncut pieces (planning.portal_route.coarse_route), where the
+route visits the land piece twice. Dijkstra over portal midpoints now takes the swim
+too, but its midpoints are not the optimum (no 3 % claim for it).
 """
 
 import math
@@ -37,11 +39,13 @@ def test_the_hand_computed_swim_is_what_the_cost_model_says():
     path = [(1, 4), (1 + D, 5 + e), (9 - D, 5 + e), (9, 4)]
     assert cost.crossings(path) == 2
     assert cost.path_time(path) == pytest.approx(BEST, rel=1e-6)
+    # Swimming along the shoreline itself is the limit of that swim: same time, 2 crossings.
+    along = [(1, 4), (1 + D, 5), (9 - D, 5), (9, 4)]
+    assert cost.crossings(along) == 2
+    assert cost.path_time(along) == pytest.approx(BEST, rel=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11: land -> water -> land re-entry is not in "
-                   "the terrain decomposition's search space (tester finding)")
-@pytest.mark.parametrize("planner", ["gcs", "dijkstra", "improved-aco"])
+@pytest.mark.parametrize("planner", ["gcs", "aco", "improved-aco"])
 def test_a_planner_finds_the_swim_between_two_beach_points(planner):
     import systems.gcs_planner  # noqa: F401  (registers gcs)
 
@@ -49,3 +53,12 @@ def test_a_planner_finds_the_swim_between_two_beach_points(planner):
     result = plan(SPEC, planner, seed=1, cost=cost)
     tolerance = 1e-4 if planner == "gcs" else 0.03
     assert cost.path_time(result.path) <= BEST * (1 + tolerance)
+    assert result.crossings == 2
+
+
+def test_dijkstra_takes_the_swim_route():
+    cost = TravelCost.for_map(SPEC, RobotSpeeds(0.05, 0.10, 3.0))
+    result = plan(SPEC, "dijkstra", cost=cost)
+    # The re-entry is in its graph: its route swims. Through portal midpoints (half-way
+    # up the 5 m strips) it is no faster than walking, so no time claim is made here.
+    assert result.crossings == 2

@@ -15,7 +15,7 @@ from planning.errors import ParameterError
 from planning.maklink import build_maklink_graph
 from planning.maps import build_configuration_space, parse_map, path_collides
 from planning.planners import dijkstra_route, plan
-from planning.portal_route import PortalRoute, optimise_gammas
+from planning.portal_route import PortalRoute, coarse_route, crossed_portals, optimise_gammas
 from planning.random_maps import random_amphibious_map
 from planning.terrain import build_terrain_graph
 
@@ -23,9 +23,10 @@ SPEEDS = RobotSpeeds(land_speed=0.08, water_speed=0.10, crossing_time=3.0)
 UPPER_HALF = [[0, 1], [2, 1], [2, 2], [0, 2]]
 
 
-def terrain(spec, speeds=SPEEDS):
+def terrain(spec, speeds=SPEEDS, **options):
     cost = TravelCost.for_map(spec, speeds)
-    graph = build_terrain_graph(build_maklink_graph(build_configuration_space(spec)), cost)
+    graph = build_terrain_graph(build_maklink_graph(build_configuration_space(spec)), cost,
+                                **options)
     return graph, cost
 
 
@@ -51,7 +52,7 @@ def test_closed_form_time_of_a_hand_walk():
     # One shoreline y = 1, no obstacles: one land piece, one water piece, one portal.
     spec = parse_map({"bounds": [0, 0, 2, 2], "obstacles": [], "start": [0.5, 0.2],
                       "goal": [1.5, 1.6], "water": [UPPER_HALF]})
-    graph, cost = terrain(spec)
+    graph, cost = terrain(spec, shore_spacing=None)  # no strips: one portal
     route, _ = dijkstra_route(graph)
     assert len(route) == 1 and graph.link_is_shore[route[0]]
     pr = PortalRoute.of(graph, route)
@@ -73,9 +74,11 @@ def test_closed_form_time_of_a_hand_walk():
 def test_route_optimum_is_snells_law(start, goal, speeds):
     spec = parse_map({"bounds": [0, 0, 2, 2], "obstacles": [], "start": list(start),
                       "goal": list(goal), "water": [UPPER_HALF]})
-    graph, _ = terrain(spec, speeds)
+    graph, _ = terrain(spec, speeds)  # with the shoreline strips (10 along the 2 m shore)
     route, _ = dijkstra_route(graph)
-    pr = PortalRoute.of(graph, route)
+    pr, kept = coarse_route(graph, route)  # through the parent pieces: land, then water
+    assert len(pr.route) == 1 and graph.link_is_shore[pr.route[0]]
+    assert len(route) > 1
     best = snell(start, goal, speeds.land_speed, speeds.water_speed) + speeds.crossing_time
     for g0 in (None, [0.0], [1.0], [0.123]):
         _, t = optimise_gammas(pr, g0)
@@ -128,8 +131,10 @@ def test_post_step_is_never_slower_than_the_colony_and_collision_free(seed):
     cost = TravelCost.for_map(spec, SPEEDS)
     raw = plan(spec, "improved-aco", seed=seed, cost=cost, aco_options={"corridor_polish": False})
     polished = plan(spec, "improved-aco", seed=seed, cost=cost)
-    assert polished.route == raw.route
     assert polished.history == raw.history  # the same colony ran
+    # The route reported is the portals the walk meets.
+    route, _ = crossed_portals(polished.graph, polished.path)
+    assert polished.route == [k + 1 for k in route]
     assert polished.travel_time_s <= raw.travel_time_s + 1e-12
     np.testing.assert_array_equal(polished.path_before_polish, raw.path)
     assert not path_collides(spec, polished.path, tolerance=1e-6)

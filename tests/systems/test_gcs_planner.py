@@ -83,7 +83,11 @@ def test_snell_closed_form_within_1e4():
     result = plan(spec, "gcs", cost=TravelCost.for_map(spec, speeds))
     assert result.crossings == 1
     assert result.travel_time_s == pytest.approx(best, rel=1e-4)
-    assert result.path[1] == pytest.approx([0.77, 1.0], abs=1e-4)  # Snell's crossing point
+    # Snell's crossing point: the waypoint on the shoreline (the path also has waypoints
+    # on the chords that cut the pieces into strips along the shore).
+    on_shore = [p for p in result.path if abs(p[1] - 1.0) < 1e-7]
+    assert len(on_shore) == 1
+    assert on_shore[0] == pytest.approx([0.77, 1.0], abs=1e-4)
 
 
 @pytest.mark.parametrize("seed", range(2))
