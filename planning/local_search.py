@@ -82,7 +82,9 @@ class ColonyPlan:
     """An ant colony's result with local search.
 
     Attributes:
-        route: 0-based link indices of the route the colony ran on.
+        route: 0-based link indices of the route the colony ran on (on a map with
+            water, when the final walk went through the uncut pieces of that route
+            (:func:`planning.portal_route.polish_walk`): the portals it meets).
         colony: the colony's own result (its grid walk, history, ...).
         path: the final walk S, P_1..P_d, T [m] (polished unless the grid walk is shorter).
         length: its cost (length [m] for the uniform cost).
@@ -141,24 +143,49 @@ def fine_route(graph: MaklinkGraph) -> list[int]:
     return [k for i, k in enumerate(links) if i == 0 or k != links[i - 1]]
 
 
+def _terrain(graph: MaklinkGraph, cost: Any) -> bool:
+    """True when the route's travel time has the closed form of :mod:`planning.portal_route`."""
+    from planning.terrain import TerrainGraph
+
+    return isinstance(graph, TerrainGraph) and cost is not None \
+        and not bool(getattr(cost, "uniform", False))
+
+
+def _route_polish(graph, route: list[int], cost: Any, gammas=None) -> Polished:
+    """The exact fastest walk through the portals of ``route`` (closed form, convex)."""
+    from planning.portal_route import PortalRoute, optimise_gammas
+
+    portal_route = PortalRoute.of(graph, route)
+    g, _ = optimise_gammas(portal_route, gammas)
+    path = portal_route.path(g)
+    return Polished(g, path, float(cost.path_cost(path)), "newton")
+
+
 def candidate_routes(graph: MaklinkGraph, k: int, cost: Any = None) -> list[RouteCandidate]:
     """Candidate routes, polished, best first.
 
     k = 1: the Dijkstra route as it is (the paper). k > 1: the k shortest simple
     routes of the network graph (Yen), plus the route of :func:`fine_route`; each
     reduced to the links it crosses (:func:`planning.polish.crossed_route`), kept
-    once, and polished.
+    once, and polished. On a map with water (a terrain graph and a travel-time cost)
+    the polish is the exact closed-form one of :mod:`planning.portal_route`.
 
     Raises:
         NoPathError: when no route reaches the goal.
     """
     start, goal = _ends(graph)
+    exact = _terrain(graph, cost)
+
+    def polished(route: list[int]) -> Polished:
+        if exact:
+            return _route_polish(graph, route, cost)
+        return polish([graph.links[j] for j in route], start, goal, cost,
+                      max_sweeps=CANDIDATE_SWEEPS)
+
     if k == 1:
         order, weight = dijkstra(graph.adjacency, graph.start_node, graph.goal_node)
         route = order[1:-1]
-        links = [graph.links[j] for j in route]
-        return [RouteCandidate(route, weight, polish(links, start, goal, cost,
-                                                     max_sweeps=CANDIDATE_SWEEPS), "dijkstra")]
+        return [RouteCandidate(route, weight, polished(route), "dijkstra")]
     routes = [(order[1:-1], weight, "yen") for order, weight in
               k_shortest_paths(graph.adjacency, graph.start_node, graph.goal_node, k)]
     fine = fine_route(graph)
@@ -169,10 +196,7 @@ def candidate_routes(graph: MaklinkGraph, k: int, cost: Any = None) -> list[Rout
         links = [graph.links[j] for j in route]
         crossed = tuple(route[j] for j in crossed_route(links, start, goal))
         if crossed not in kept:
-            kept[crossed] = RouteCandidate(
-                list(crossed), weight,
-                polish([graph.links[j] for j in crossed], start, goal, cost,
-                       max_sweeps=CANDIDATE_SWEEPS), source)
+            kept[crossed] = RouteCandidate(list(crossed), weight, polished(list(crossed)), source)
     return sorted(kept.values(), key=lambda c: (c.polished.length, c.graph_length))
 
 
@@ -201,10 +225,16 @@ def optimise_with_local_search(
     links = [graph.links[j] for j in route]
     start, goal = _ends(graph)
     exact = cost is None or bool(getattr(cost, "uniform", False))
+    terrain = _terrain(graph, cost)
 
     elite = None
     if parameters.local_search == "iteration":
-        if exact and best.polished.method == "funnel":
+        if terrain:  # the closed-form polish is exact: the same optimum from every walk
+            fixed = (list(best.polished.gammas), float(cost.equivalent_length(best.polished.length)))
+
+            def elite(_gammas):
+                return fixed
+        elif exact and best.polished.method == "funnel":
             fixed = (list(best.polished.gammas), best.polished.length)
 
             def elite(_gammas):  # exact: the same optimum from every walk
@@ -225,7 +255,16 @@ def optimise_with_local_search(
     colony = optimise_route(graph, route, parameters, improved=improved, seed=seed, elite=elite,
                             elite_weight=ELITE_WEIGHT, cost=cost)
     final = best.polished
-    if not (exact and best.polished.method == "funnel"):
+    if terrain:
+        # The route's exact optimum (candidates), or the walk through the uncut pieces
+        # of its route (planning.portal_route.polish_walk), whichever is faster.
+        from planning.portal_route import polish_walk
+
+        walk = polish_walk(graph, route, colony.gammas)
+        if walk.polished and walk.travel_time_s < final.length:
+            return ColonyPlan(walk.route, colony, np.asarray(walk.path), walk.travel_time_s,
+                              walk.gammas, "newton", candidates)
+    elif not (exact and best.polished.method == "funnel"):
         # Descent: polish the colony's walk too, and keep the better of the two.
         from_colony = polish(links, start, goal, cost, colony.gammas)
         if from_colony.length < final.length:
