@@ -19,7 +19,10 @@ from planning.maps import MapSpec, parse_map, path_collides
 from planning.planners import plan
 from planning.random_maps import random_amphibious_map
 
-SEEDED = ("aco", "improved-aco")
+#: Benchmark rows that are a planner with options: name -> (planner, aco_options).
+VARIANTS = {"improved-aco+ls+routes": ("improved-aco", {"local_search": "iteration",
+                                                        "routes": 5})}
+SEEDED = ("aco", "improved-aco", *VARIANTS)
 
 
 def amphibious_suite(count: int = 20) -> dict[str, MapSpec]:
@@ -58,10 +61,31 @@ def snell_map(speeds: RobotSpeeds) -> tuple[MapSpec, float, tuple[float, float]]
     return spec, best, (float(cross[0]), float(cross[1]))
 
 
+def reentry_map() -> tuple[MapSpec, RobotSpeeds, float]:
+    """Walk, swim along the beach, walk: (map, speeds, optimum [s] in closed form).
+
+    Straight shoreline y = 5 m in a 10 x 10 m field, water above, no obstacles;
+    start (1, 4) and goal (9, 4) on the sand, 1 m from the shore; sand 0.05 m/s (the
+    scenarios'), water 0.10 m/s, 3 s per crossing. By Snell's law at both shores
+    (critical angle, sin = 0.05 / 0.10) each shore leg runs 1 / sqrt(3) m along the
+    shore: 2 sqrt(1 + 1/3) / 0.05 + (8 - 2 / sqrt(3)) / 0.10 + 2 x 3 = 120.641 s,
+    against 160 s staying on the sand.
+    """
+    spec = parse_map({"bounds": [0, 0, 10, 10], "obstacles": [], "start": [1, 4],
+                      "goal": [9, 4], "water": [[[0, 5], [10, 5], [10, 10], [0, 10]]]})
+    d = 1 / math.sqrt(3)
+    best = 2 * math.hypot(1, d) / 0.05 + (8 - 2 * d) / 0.10 + 2 * 3.0
+    return spec, RobotSpeeds(0.05, 0.10, 3.0), best
+
+
 def run_planner(spec: MapSpec, planner: str, cost: TravelCost, seed: int = 0) -> dict[str, Any]:
-    """One plan: travel time [s], length [m], crossings, plan time [s], collision-free."""
+    """One plan: travel time [s], length [m], crossings, plan time [s], collision-free.
+
+    ``planner`` is a planner name or a row of :data:`VARIANTS`.
+    """
+    name, options = VARIANTS.get(planner, (planner, None))
     try:
-        result = plan(spec, planner, seed=seed, cost=cost)
+        result = plan(spec, name, seed=seed, cost=cost, aco_options=options)
     except PlanningError as e:
         return {"ok": False, "error": str(e)}
     return {"ok": True, "travel_time_s": result.travel_time_s, "length_m": result.length,

@@ -12,10 +12,23 @@ piece lies in one terrain:
    inside one) is cut into triangles by a constrained Delaunay triangulation,
    and neighbouring triangles are merged again while the union stays convex
    (Hertel-Mehlhorn).
-3. The *portals* are the segments two pieces share: pieces of MAKLINK links,
-   pieces of shoreline, and the diagonals of step 2. A path through the pieces
-   crosses one portal from each piece into the next, so the point where it
-   crosses the shoreline is a choice (an ant colony picks one point per portal).
+3. Shoreline strips (ours, so that a path can leave a terrain and come back,
+   e.g. walk, swim along the beach, walk): a path through the pieces visits each
+   piece once, so with one land piece and one water piece a walk-swim-walk is
+   out of reach. Every shoreline portal longer than ``shore_spacing`` (default
+   ``SHORE_SPACING_FRACTION`` = 0.1 x the map's larger side) is divided into
+   equal parts, and the land and water pieces on its two sides are cut across,
+   perpendicular to it, at the division points (:func:`shore_chords`; noded and
+   polygonised again, so the strips stay convex and terrain-pure). The swim then
+   leaves from one land strip and lands on another. The uncut pieces are kept
+   (``parents``): the colonies' post-step polishes through them
+   (:func:`planning.portal_route.coarse_route`). A re-entry whose two shore
+   points lie within one strip (closer than the spacing) is still missed.
+4. The *portals* are the segments two pieces share: pieces of MAKLINK links,
+   pieces of shoreline, the diagonals of step 2 and the chords of step 3. A path
+   through the pieces crosses one portal from each piece into the next, so the
+   point where it crosses the shoreline is a choice (an ant colony picks one
+   point per portal).
 
 The result is a :class:`TerrainGraph`, a :class:`planning.maklink.MaklinkGraph`
 whose ``links`` are the portals and ``cells`` the pieces, so every planner over

@@ -3,7 +3,9 @@
     python scripts/bench_amphibious.py --out DIR [--maps 20] [--aco-seeds 3] [--quick]
 
 1. Snell: one straight shoreline, no obstacles, the optimum in closed form
-   (default robot speeds and crossing time): each planner's relative error.
+   (default robot speeds and crossing time): each planner's relative error; and the
+   walk-swim-walk case (two beach points, the fastest path swims along the shore,
+   closed form): the same.
 2. ``--maps`` seeded random amphibious maps (3-12 obstacles, 1-3 water polygons):
    each planner's travel time over the fast-marching reference (scikit-fmm, the
    ``bench`` extra, grid refined until halving it changes the time by < 0.2 %),
@@ -11,7 +13,8 @@
 3. The same maps with the default crossing time: each planner against gcs, and per
    map the shortest-distance path's (visibility) travel time against the fastest.
 
-Writes DIR/results.json and DIR/results.md and prints the tables. Without
+Rows: the five planners and ``improved-aco+ls+routes`` (``--local-search iteration
+--routes 5``). Writes DIR/results.json and DIR/results.md and prints the tables. Without
 scikit-fmm, part 2 is skipped with a message (parts 1 and 3 still run).
 ``--quick`` runs 4 maps, one ant-colony seed.
 """
@@ -27,6 +30,7 @@ from planning.amphibious_benchmark import (
     evaluate_map,
     gain_table,
     run_planner,
+    reentry_map,
     snell_map,
     summarise,
 )
@@ -35,7 +39,7 @@ from planning.cost import RobotSpeeds, TravelCost
 from planning.fast_marching import MissingDependency, _skfmm
 from planning.io import atomic_write_json, atomic_write_text
 
-PLANNERS = ("dijkstra", "aco", "improved-aco", "visibility", "gcs")
+PLANNERS = ("dijkstra", "aco", "improved-aco", "improved-aco+ls+routes", "visibility", "gcs")
 
 
 def _table(summary: dict, reference: str) -> str:
@@ -72,6 +76,18 @@ def main(argv=None) -> int:
               "| planner | travel time [s] | relative error |", "|---|---:|---:|"]
     report += [f"| {p} | {r['travel_time_s']:.6f} | {r['relative_error']:+.2e} |"
                for p, r in snell.items()]
+    spec, speeds, reentry_best = reentry_map()
+    cost = TravelCost.for_map(spec, speeds)
+    reentry = {p: run_planner(spec, p, cost, seed=1) for p in PLANNERS}
+    for r in reentry.values():
+        r["relative_error"] = r["travel_time_s"] / reentry_best - 1.0
+    report += ["\n## Walk, swim along the beach, walk (closed form)",
+               f"optimum {reentry_best:.6f} s (sand {speeds.land_speed} m/s, water "
+               f"{speeds.water_speed} m/s, {speeds.crossing_time} s per crossing; 160 s on the "
+               "sand)\n", "| planner | travel time [s] | crossings | relative error |",
+               "|---|---:|---:|---:|"]
+    report += [f"| {p} | {r['travel_time_s']:.6f} | {r['crossings']} | "
+               f"{r['relative_error']:+.2e} |" for p, r in reentry.items()]
 
     # 2. Against fast marching (crossing time 0).
     suite = amphibious_suite(maps)
@@ -117,6 +133,7 @@ def main(argv=None) -> int:
     text = "\n".join(report) + "\n"
     atomic_write_json(out / "results.json", {
         "speeds": vars(default), "snell": {"optimum_s": best, "planners": snell},
+        "reentry": {"optimum_s": reentry_best, "speeds": vars(speeds), "planners": reentry},
         "fmm": {"maps": fmm_results, "summary": fmm_summary} if have_fmm else None,
         "timed": {"maps": timed, "summary": timed_summary, "gain": gains}})
     atomic_write_text(out / "results.md", text)
