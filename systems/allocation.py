@@ -125,7 +125,11 @@ class JetAllocator:
             (0.0, 0.0, 0.0, 0.0), self._particular(0.0, 0.0, -probe), 1.0)[0] * probe
 
     def _particular(self, w0: float, w1: float, w2: float) -> list[float]:
-        return [a * w0 + b * w1 + c * w2 for a, b, c in self._pinv]
+        """B^+ (w0, w1, w2): one row at a time, written out for the four jets (no
+        comprehension: the controller calls it twice a tick)."""
+        (a0, b0, c0), (a1, b1, c1), (a2, b2, c2), (a3, b3, c3) = self._pinv
+        return [a0 * w0 + b0 * w1 + c0 * w2, a1 * w0 + b1 * w1 + c1 * w2,
+                a2 * w0 + b2 * w1 + c2 * w2, a3 * w0 + b3 * w1 + c3 * w2]
 
     def _largest_fraction(self, a, b, t_max: float) -> tuple[float, float, float]:
         """(lambda*, mu_low, mu_high): the largest lambda in [0, 1] for which some mu keeps
@@ -220,7 +224,8 @@ class JetAllocator:
             s = 1.0 if n >= self._yaw_down else self._yaw_down / n
         else:
             s = 1.0
-        a = [s * t for t in turn]
+        t0, t1, t2, t3 = turn
+        a = [s * t0, s * t1, s * t2, s * t3]
         b = self._particular(x, y, 0.0)
         null = self.null
         if shortcut and self._every_jet_moves_mu:
@@ -228,20 +233,29 @@ class JetAllocator:
             # bound on mu is below every upper bound. With this margin each of the LP's
             # ratios is > 1, so it would give lambda = 1 and these same bounds (the same
             # floats: q * 1.0 = q); tests/systems/test_allocation_fast.py checks it.
-            lows, highs = [], []
+            # (Conditional expressions for min and max: the same results, as the builtins
+            # keep the first of equal values, without a call.)
+            mu_low = mu_high = None
             for ai, bi, ni in zip(a, b, null):
                 q = -bi / ni
                 if ni > 0:
-                    lows.append(-ai / ni + q)
-                    highs.append((1.0 - ai) / ni + q)
+                    low, high = -ai / ni + q, (1.0 - ai) / ni + q
                 else:
-                    lows.append((1.0 - ai) / ni + q)
-                    highs.append(-ai / ni + q)
-            mu_low, mu_high = max(lows), min(highs)
+                    low, high = (1.0 - ai) / ni + q, -ai / ni + q
+                if mu_low is None:
+                    mu_low, mu_high = low, high
+                else:
+                    mu_low = low if low > mu_low else mu_low
+                    mu_high = high if high < mu_high else mu_high
             if mu_low + 1e-12 < mu_high:
-                mu = min(max(0.0, mu_low), mu_high)
-                return [min(max(ai + bi + mu * ni, 0.0), 1.0) * max_thrust
-                        for ai, bi, ni in zip(a, b, null)]
+                mu = mu_low if mu_low > 0.0 else 0.0
+                mu = mu_high if mu_high < mu else mu
+                thrusts = []
+                for ai, bi, ni in zip(a, b, null):
+                    value = ai + bi + mu * ni
+                    value = 0.0 if 0.0 > value else value
+                    thrusts.append((1.0 if 1.0 < value else value) * max_thrust)
+                return thrusts
         lam, mu_low, mu_high = self._largest_fraction(a, b, 1.0)
         mu = min(max(0.0, mu_low), mu_high) if mu_low <= mu_high else 0.5 * (mu_low + mu_high)
         return [min(max(ai + lam * bi + mu * ni, 0.0), 1.0) * max_thrust
