@@ -29,6 +29,7 @@ run that kills its worker twice is recorded as failed with that error.
 """
 
 import concurrent.futures
+import copy
 import ctypes
 import dataclasses
 import hashlib
@@ -49,7 +50,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 import yaml
 
-from diagrams.scenario import ScenarioError, load_scenario, resolve_map
+from diagrams.scenario import ScenarioError, load_scenario, resolve_map, validate
 from planning.io import atomic_write_json, load_yaml, read_text
 from planning.maps import to_dict
 
@@ -97,8 +98,7 @@ class Sweep:
         for values in itertools.product(*(self.axes[n] for n in names)):
             point = dict(zip(names, values))
             overrides = _deep_merge(self.overrides, _nested(point))
-            for seed in self.seeds:
-                digest = scenario_hash(self.base, overrides, seed)
+            for seed, digest in zip(self.seeds, seed_hashes(self.base, overrides, self.seeds)):
                 run_id = ";".join([*(f"{n}={v}" for n, v in point.items()), f"seed={seed}",
                                    digest[:12]])
                 out.append({"run_id": run_id, "axes": point, "seed": seed,
@@ -140,6 +140,42 @@ def scenario_hash(base: Path, overrides: dict[str, Any], seed: int | None) -> st
     spec = resolve_map(scenario.map, folder)
     text = yaml_dump_typed(scenario) + json.dumps(to_dict(spec), sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def seed_hashes(base: Path, overrides: dict[str, Any], seeds: list[int]) -> list[str]:
+    """``[scenario_hash(base, overrides, seed) for seed in seeds]``, with the scenario and its
+    map resolved once: only the ``random_seed`` line of the scenario's YAML differs by seed.
+
+    That line is substituted into the first seed's dump, which is checked against a full
+    dump of a second seed (a full dump for every seed if the check fails).
+    """
+    from pydrake.common.yaml import yaml_dump_typed
+
+    scenario, folder = load_scenario(base, yaml.safe_dump(overrides) if overrides else "",
+                                     seeds[0] if seeds else None,
+                                     overrides_source="sweep overrides and axes")
+    map_text = json.dumps(to_dict(resolve_map(scenario.map, folder)), sort_keys=True)
+
+    def full(seed: int) -> str:
+        scenario.random_seed = seed
+        return yaml_dump_typed(scenario)
+
+    def digest(text: str) -> str:
+        return hashlib.sha256((text + map_text).encode()).hexdigest()
+
+    if len(seeds) < 3:
+        return [digest(full(seed)) for seed in seeds]
+    lines = full(seeds[0]).split("\n")
+    at = [k for k, line in enumerate(lines) if line.startswith("random_seed: ")]
+
+    def substituted(seed: int) -> str:
+        lines[at[0]] = f"random_seed: {seed}"
+        return "\n".join(lines)
+
+    if len(at) != 1 or lines[at[0]] != f"random_seed: {seeds[0]}" or \
+            substituted(seeds[1]) != full(seeds[1]):
+        return [digest(full(seed)) for seed in seeds]
+    return [digest(substituted(seed)) for seed in seeds]
 
 
 _CODE_VERSION: str | None = None
@@ -302,6 +338,14 @@ def _init_worker(parent_pid: int) -> None:
                 os.kill(os.getpid(), signal.SIGTERM)
 
     threading.Thread(target=watch, daemon=True).start()
+    # Import the simulation now: the pool starts while the parent lists the runs, and the
+    # first run of each worker does not pay for it.
+    importlib.import_module("diagrams.simulation")
+
+
+def _warm_up() -> int:
+    """A no-op task: submitting it starts a local pool's workers (their imports) at once."""
+    return os.getpid()
 
 
 def run_one(run: dict[str, Any], marker_dir: str | None = None) -> dict[str, Any]:
@@ -314,11 +358,11 @@ def run_one(run: dict[str, Any], marker_dir: str | None = None) -> dict[str, Any
     if marker_dir is not None:
         _MARKER = Path(marker_dir) / f"{os.getpid()}.run"
         _MARKER.write_text(run["run_id"], encoding="utf-8")
+    cpu0 = time.process_time()
     try:
         _import_modules(run)
         base = Path(run["base"])
-        scenario, folder = load_scenario(base, yaml.safe_dump(run["overrides"]), run["seed"],
-                                         overrides_source="sweep overrides and axes")
+        scenario, folder = _load_run_scenario(base, run["overrides"], run["seed"])
         scenario.name = scenario.name or base.stem
         summary = simulate(scenario=scenario, base_dir=folder).summary
         record.update(ok=True, summary=summary)
@@ -329,8 +373,34 @@ def run_one(run: dict[str, Any], marker_dir: str | None = None) -> dict[str, Any
             _MARKER.unlink(missing_ok=True)
             _MARKER = None
     record["run_wall_time_s"] = time.perf_counter() - t0
+    record["run_cpu_time_s"] = time.process_time() - cpu0  # this worker's CPU (< wall: load)
     record["worker_pid"] = os.getpid()
     return record
+
+
+#: A worker's parsed scenarios: (base path, its text, overrides) -> (scenario, folder).
+_SCENARIOS: dict[tuple[str, bytes, str], tuple[Any, Path]] = {}
+
+
+def _load_run_scenario(base: Path, overrides: dict[str, Any], seed: int):
+    """``load_scenario(base, overrides, seed)``, parsing each (file text, overrides) once per
+    worker: a sweep's runs differ in their seed and a few axes, so each run gets a copy of
+    the parsed scenario with its seed set and validated again."""
+    text = yaml.safe_dump(overrides)
+    try:
+        key = (str(base), base.read_bytes(), text)
+    except OSError:  # load_scenario says what is wrong with the file
+        key = None
+    cached = _SCENARIOS.get(key) if key is not None else None
+    if cached is None:
+        cached = load_scenario(base, text, None, overrides_source="sweep overrides and axes")
+        if key is not None:
+            if len(_SCENARIOS) >= 64:
+                _SCENARIOS.clear()
+            _SCENARIOS[key] = cached
+    scenario = copy.deepcopy(cached[0])
+    scenario.random_seed = seed
+    return validate(scenario), cached[1]
 
 
 def local_executor(workers: int) -> concurrent.futures.ProcessPoolExecutor:
@@ -444,13 +514,24 @@ def run_sweep(sweep: Sweep, out: Path,
     t0 = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     log, meta = out / "runs.jsonl", out / "sweep.json"
-    identity = sweep.identity()
     previous_wall = 0.0
     if log.exists() and not resume:
         raise SweepError(f"{log} exists: pass --resume to continue it, or choose another --out")
-    if log.exists():
-        previous_wall = float(_check_identity(out, sweep, identity).get("wall_time_s", 0.0))
-    runs = sweep.runs()
+    factory = executor if callable(executor) and not isinstance(
+        executor, concurrent.futures.Executor) else None
+    current = factory() if factory else executor
+    if local is None:
+        local = isinstance(current, concurrent.futures.ProcessPoolExecutor)
+    try:
+        if local and factory is not None:  # our own pool: its workers import while we hash
+            _start_workers(current)
+        identity = sweep.identity()
+        if log.exists():
+            previous_wall = float(_check_identity(out, sweep, identity).get("wall_time_s", 0.0))
+        runs = sweep.runs()
+    except BaseException:
+        _stop(current)
+        raise
     planned = {r["run_id"] for r in runs}
 
     def record_meta(finished: bool) -> tuple[float, float]:
@@ -464,11 +545,6 @@ def run_sweep(sweep: Sweep, out: Path,
     _drop_torn_tail(log)
     done = {r["run_id"] for r in read_records(log)}
     todo = [r for r in runs if r["run_id"] not in done]
-    factory = executor if callable(executor) and not isinstance(
-        executor, concurrent.futures.Executor) else None
-    current = factory() if factory else executor
-    if local is None:
-        local = isinstance(current, concurrent.futures.ProcessPoolExecutor)
     markers = out / ".workers"
     if local:
         markers.mkdir(exist_ok=True)
@@ -536,6 +612,20 @@ def run_sweep(sweep: Sweep, out: Path,
     total, elapsed = record_meta(True)
     records = [r for r in read_records(log) if r["run_id"] in planned]
     return SweepResult(records, total, elapsed, new_runs, retried)
+
+
+def _start_workers(executor: concurrent.futures.ProcessPoolExecutor) -> None:
+    """Start a local pool's workers now (with Ctrl-C ignored, as :func:`_submit` does)."""
+    previous = signal.getsignal(signal.SIGINT)
+    ignore = threading.current_thread() is threading.main_thread()
+    if ignore:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        for _ in range(executor._max_workers):
+            executor.submit(_warm_up)
+    finally:
+        if ignore:
+            signal.signal(signal.SIGINT, previous)
 
 
 def _submit(executor, runs, marker_dir):

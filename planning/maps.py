@@ -377,8 +377,29 @@ def load_map(path: str | Path) -> MapSpec:
             has duplicate keys), or holds a bad map.
     """
     path = Path(path)
+    try:  # a MapSpec is immutable: a file parsed before (same bytes) is not parsed again
+        raw = path.read_bytes() if path.stat().st_size <= _CACHED_MAP_BYTES else None
+    except OSError:
+        raw = None
+    if raw is not None and raw in _PARSED_MAPS:
+        return _PARSED_MAPS[raw]
     data = load_yaml_file(path, "map file", MapError)
-    return parse_map(data, source=str(path))
+    spec = parse_map(data, source=str(path))
+    try:
+        unchanged = raw is not None and path.read_bytes() == raw  # not edited meanwhile
+    except OSError:
+        unchanged = False
+    if unchanged:
+        if len(_PARSED_MAPS) >= 32:
+            _PARSED_MAPS.clear()
+        _PARSED_MAPS[raw] = spec
+    return spec
+
+
+#: load_map's parsed files, by their bytes (a sweep's runs read one map file many times);
+#: files up to _CACHED_MAP_BYTES.
+_PARSED_MAPS: dict[bytes, MapSpec] = {}
+_CACHED_MAP_BYTES = 1 << 20
 
 
 def to_dict(spec: MapSpec) -> dict[str, Any]:

@@ -4,9 +4,11 @@
 
 Targets: 100 runs in at most 15 s with 2 workers, and a speed-up from 1 to
 2 workers of at least 1.7x. ``--quick`` runs 10 instead. ``--batched-ants`` plans
-with ``planner.aco.batched``. Writes DIR/bench_ablation.json (with the median
-planning and simulation time of a run) and prints a table. The machine is
-shared: the wall times move with its load.
+with ``planner.aco.batched``. Writes DIR/bench_ablation.json and prints a table:
+per run (medians) the wall time, planning, simulation (inside AdvanceTo), the rest
+(scenario, diagram, summary) and the worker's CPU time; and the overhead of the
+sweep (its wall time beyond the runs' own: pool start-up, listing the runs). The
+machine is shared: the wall times move with its load, the CPU times much less.
 """
 
 import json
@@ -51,15 +53,28 @@ def main(argv=None) -> int:
         times[workers] = time.perf_counter() - t0
         records = result.records
         assert len(records) == args.runs
-        # Where a run's time goes (median over the runs): planning, simulation, the rest
-        # (imports are done once per worker; building the diagram and the summary remain).
+        # Where a run's time goes (median over the runs): planning (the planner's
+        # initialisation event), simulation (AdvanceTo), the rest (scenario, diagram,
+        # summary); and the worker's CPU time, below the wall time when the machine is
+        # loaded. Overhead: the wall time beyond the runs' own, shared by the workers
+        # (start-up, listing the runs, the log).
         ok = [r for r in records if r.get("ok")]
+        planning = [r["summary"]["planning_wall_time_s"] for r in ok]
+        simulation = [r["summary"]["wall_time_s"] for r in ok]
+        rest = [r["run_wall_time_s"] - r["summary"]["planning_wall_time_s"]
+                - r["summary"]["wall_time_s"] for r in ok]
+        busy = sum(r["run_wall_time_s"] for r in records)
         split[workers] = {
             "run_wall_time_s": float(np.median([r["run_wall_time_s"] for r in records])),
-            "planning_wall_time_s": float(np.median(
-                [r["summary"]["planning_wall_time_s"] for r in ok])) if ok else None,
-            "simulation_wall_time_s": float(np.median(
-                [r["summary"]["wall_time_s"] for r in ok])) if ok else None}
+            "planning_wall_time_s": float(np.median(planning)) if ok else None,
+            "simulation_wall_time_s": float(np.median(simulation)) if ok else None,
+            "rest_wall_time_s": float(np.median(rest)) if ok else None,
+            "run_cpu_time_s": float(np.median([r["run_cpu_time_s"] for r in records
+                                               if "run_cpu_time_s" in r])),
+            "sim_time_s": float(np.median([r["summary"]["sim_time_s"] for r in ok]))
+            if ok else None,
+            "sum_run_wall_time_s": busy,
+            "overhead_s": times[workers] - busy / workers}
     result = {"runs": args.runs, "batched_ants": args.batched_ants,
               "wall_time_s": {str(k): v for k, v in times.items()},
               "median_per_run": {str(k): v for k, v in split.items()},
@@ -67,11 +82,16 @@ def main(argv=None) -> int:
               "target_speedup": 1.7}
     atomic_write_json(out / "bench_ablation.json", result)
     print(f"{'workers':>7} {'wall [s]':>9} {'runs/s':>7} {'run [s]':>8} {'plan [s]':>9} "
-          f"{'sim [s]':>8}")
+          f"{'sim [s]':>8} {'rest [s]':>9} {'cpu [s]':>8} {'overhead [s]':>13}")
     for w, t in times.items():
         m = split[w]
         print(f"{w:>7} {t:>9.1f} {args.runs / t:>7.2f} {m['run_wall_time_s']:>8.3f} "
-              f"{m['planning_wall_time_s'] or 0:>9.3f} {m['simulation_wall_time_s'] or 0:>8.3f}")
+              f"{m['planning_wall_time_s'] or 0:>9.3f} {m['simulation_wall_time_s'] or 0:>8.3f} "
+              f"{m['rest_wall_time_s'] or 0:>9.3f} {m['run_cpu_time_s']:>8.3f} "
+              f"{m['overhead_s']:>13.1f}")
+    print("per run: medians; sim: inside Simulator.AdvanceTo; rest: scenario, diagram, "
+          "summary; cpu: the worker's CPU time of a run; overhead: wall time beyond the runs' "
+          "own (start-up, listing the runs)")
     print(f"speed-up 1 -> 2 workers: {result['speedup_1_to_2']:.2f}x (target >= 1.7x); "
           f"2 workers: {times[2]:.1f} s for {args.runs} runs (target <= 15 s)"
           f"{'; batched ants' if args.batched_ants else ''}")
