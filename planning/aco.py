@@ -445,13 +445,19 @@ def optimise_route(
     if weighted and shore is not None:
         fixed = cost.equivalent_length(cost.crossing_time * sum(shore[k] for k in route))
 
+    # Every step cost in one flat array: the step from point a of link i-1 (S: a = 0) to
+    # point b of link i (T: b = 0) is flat_legs[leg_start[i] + a * leg_width[i] + b].
+    flat_legs = np.concatenate([leg.ravel() for leg in legs])
+    leg_width = np.array([leg.shape[1] for leg in legs])
+    leg_start = np.concatenate([[0], np.cumsum([leg.size for leg in legs])[:-1]])
+
     def walk_length(choice: np.ndarray) -> np.ndarray:
         """Costs [m] of walks given an (ants x d) array of point indices."""
-        zero = np.zeros(len(choice), dtype=int)
-        steps = [legs[0][zero, choice[:, 0]]]
-        steps += [legs[i][choice[:, i - 1], choice[:, i]] for i in range(1, d)]
-        steps.append(legs[d][choice[:, d - 1], zero])
-        total = np.sum(np.stack(steps, axis=1), axis=1)
+        zero = np.zeros((len(choice), 1), dtype=int)
+        before = np.hstack([zero, choice])  # each step's point on the previous link
+        after = np.hstack([choice, zero])  # and on the next
+        # An (ants x d+1) array of the steps' costs, summed over each row as before.
+        total = np.sum(flat_legs[leg_start + before * leg_width + after], axis=1)
         return total + fixed if fixed else total
 
     best_choice = np.array(midpoints, dtype=int)
@@ -464,9 +470,16 @@ def optimise_route(
     # eta^beta between every point of link i-1 (or S) and every point of link i (eq. 8).
     eta_beta = [np.power(1.0 / np.maximum(legs[i], _MIN_DISTANCE), p.beta) for i in range(d)]
     eta_lists = [e.tolist() for e in eta_beta]
-    tau = [np.full(n + 1, p.tau0) for n in counts]
-    phi = [np.zeros(n + 1) for n in counts]
-    neg = [np.full(n + 1, p.delta**p.gamma) for n in counts]  # (delta - phi)^gamma
+    # The pheromones of all links in one flat array each (link i: points[i] of
+    # ends[i] - begins[i]), so the global update is a few operations per iteration;
+    # every element gets the same arithmetic as with one array per link.
+    sizes = [n + 1 for n in counts]
+    ends = list(itertools.accumulate(sizes))
+    begins = [e - n for e, n in zip(ends, sizes)]
+    first = np.array(begins)
+    tau = np.full(ends[-1], p.tau0)
+    phi = np.zeros(ends[-1])
+    neg = np.full(ends[-1], p.delta**p.gamma)  # (delta - phi)^gamma
 
     best_length = initial_length
     best_iteration = 0
@@ -476,29 +489,53 @@ def optimise_route(
     stall = 0
     best_elite = math.inf
     m = p.ants
+    keep, renew = 1.0 - p.rho, p.rho * p.tau0  # eq. 9: tau <- keep tau + renew
+    alpha, alpha_one = p.alpha, p.alpha == 1
+    accumulate, bisect_right, mul, isfinite = itertools.accumulate, bisect.bisect_right, \
+        operator.mul, math.isfinite
     for t in range(1, p.iterations + 1):
-        choice = np.zeros((m, d), dtype=int)
-        draws = rng.random((d, m))
+        draws = rng.random((d, m)).tolist()
+        tau_all = tau.tolist()
+        feedback_all = neg.tolist() if improved else None
+        columns = []
         at = [0] * m  # index of each ant's point on the previous link (S: 0)
         for i in range(d):
+            b, e = begins[i], ends[i]
+            tau_i, eta_i = tau_all[b:e], eta_lists[i]
+            feedback = feedback_all[b:e] if improved else None
             if p.batched:  # all ants of the link from the same pheromone (AcoParameters.batched)
-                tau_i, eta_i = tau[i].tolist(), eta_lists[i]
-                at = batched_choice(tau_i, eta_i, at, p.alpha, p.rho, p.tau0,
-                                    neg[i].tolist() if improved else None, draws[i].tolist())
-                choice[:, i] = at
-                tau[i][:] = tau_i
-                continue
-            # Plain floats in this hot loop: the same arithmetic as transition_weights and
-            # roulette (same products, sequential cumulative sum), several times faster.
-            tau_i, eta_i = tau[i].tolist(), eta_lists[i]
-            feedback = neg[i].tolist() if improved else None
-            draws_i = draws[i].tolist()
-            for k in range(m):
-                j = weighted_choice(tau_i, eta_i[at[k]], p.alpha, feedback, draws_i[k])
-                choice[k, i] = j
-                tau_i[j] = (1.0 - p.rho) * tau_i[j] + p.rho * p.tau0  # eq. 9
-            tau[i][:] = tau_i
-            at = choice[:, i].tolist()
+                at = batched_choice(tau_i, eta_i, at, p.alpha, p.rho, p.tau0, feedback,
+                                    draws[i])
+            else:
+                # weighted_choice inlined: plain floats, the same arithmetic as
+                # transition_weights and roulette (same products, sequential cumulative
+                # sum), several times faster than numpy on links this short.
+                last = e - b - 1
+                column = []
+                for a, draw in zip(at, draws[i]):
+                    if alpha_one:
+                        w = map(mul, tau_i, eta_i[a])
+                    else:
+                        w = (x**alpha * y for x, y in zip(tau_i, eta_i[a]))
+                    if feedback is not None:
+                        w = map(mul, w, feedback)
+                    c = list(accumulate(w))
+                    total = c[-1]
+                    if total > 0 and isfinite(total):
+                        j = bisect_right(c, draw * total)
+                    else:
+                        j = int(draw * len(c))
+                    if j > last:
+                        j = last
+                    column.append(j)
+                    tau_i[j] = keep * tau_i[j] + renew  # eq. 9
+                at = column
+            tau_all[b:e] = tau_i
+            columns.append(at)
+        tau = np.array(tau_all)
+        # ants x links, C-ordered like the array it replaces: walk_length's row sums depend
+        # on the memory order (numpy sums a contiguous row pairwise).
+        choice = np.ascontiguousarray(np.array(columns, dtype=int).T)
 
         lengths = walk_length(choice)
         kb, kw = int(np.argmin(lengths)), int(np.argmax(lengths))
@@ -515,6 +552,9 @@ def optimise_route(
 
         rho_g = evaporation_schedule(p.rho, t, p.iterations) if improved else p.rho
         deposit = q / lengths
+        # Each point's deposit, summed over the ants in their order (as one bincount a link).
+        delta_tau = np.bincount((choice + first).T.ravel(), weights=np.tile(deposit, d),
+                                minlength=len(tau))
         if elite is not None:
             # With a local search the best solution is the best polished walk: the
             # Step 13 stall rule watches it instead of the grid walk.
@@ -522,17 +562,14 @@ def optimise_route(
             elite_points = [min(n, max(0, int(round(g * n)))) for g, n in zip(elite_gammas, counts)]
             if elite_length < best_elite - 1e-12:
                 best_elite, stall = float(elite_length), 0
-        for i in range(d):
-            delta_tau = np.bincount(choice[:, i], weights=deposit, minlength=len(tau[i]))
-            if elite is not None:
-                delta_tau[elite_points[i]] += elite_weight * q / elite_length
-            tau[i] *= 1.0 - rho_g  # eqs. 10 / 13
-            tau[i] += rho_g * delta_tau
-            if improved:
-                phi[i] *= 1.0 - rho_g  # eq. 15
-                phi[i][choice[kw, i]] += rho_g * q / lengths[kw]  # eq. 16
-                np.clip(phi[i], 0.0, p.delta, out=phi[i])
-                neg[i] = negative_feedback_factor(phi[i], p.delta, p.gamma)
+            delta_tau[first + elite_points] += elite_weight * q / elite_length
+        tau *= 1.0 - rho_g  # eqs. 10 / 13
+        tau += rho_g * delta_tau
+        if improved:
+            phi *= 1.0 - rho_g  # eq. 15
+            phi[first + choice[kw]] += rho_g * q / lengths[kw]  # eq. 16
+            np.clip(phi, 0.0, p.delta, out=phi)
+            neg = negative_feedback_factor(phi, p.delta, p.gamma)
         if stall >= p.stall_iterations:
             break
 
