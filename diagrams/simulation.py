@@ -156,11 +156,12 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
         if s.plant.kind == "land":
             warnings.warn(f"scenario {s.name or '(unnamed)'}: current.kind is {s.current.kind!r} "
                           "but the land plant ignores the water current", stacklevel=2)
-    # Still water, or a steady current: zero into the current ports left open. A symbolic
-    # plant cannot leave them unconnected; the Python plants compute the same with zeros.
+    # A steady current: zero into the current ports left open, for a plant that needs
+    # them connected (a symbolic one: REQUIRES_CURRENT_INPUTS). The Python plants test
+    # their optional ports and use zeros themselves, without evaluating a source each call.
     for name, source in (("current", "still_water"), ("current_acceleration", "steady_current")):
-        if plant.HasInputPort(name) and not builder.IsConnectedOrExported(
-                plant.GetInputPort(name)):
+        if getattr(plant, "REQUIRES_CURRENT_INPUTS", False) and plant.HasInputPort(name) \
+                and not builder.IsConnectedOrExported(plant.GetInputPort(name)):
             zero = add(source, ConstantVectorSource(np.zeros(plant.GetInputPort(name).size())))
             builder.Connect(zero.get_output_port(0), plant.GetInputPort(name))
 

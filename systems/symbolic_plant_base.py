@@ -67,6 +67,9 @@ class SymbolicPlanarPlant(Diagram):
     """
 
     MODE: float = 1.0  # the terrain the plant moves in: 0 land, 1 water (subclasses set it)
+    #: Its current ports (when it has them) must be connected: MakeSimulationDiagram feeds
+    #: zeros into those left open.
+    REQUIRES_CURRENT_INPUTS = True
 
     def __init__(self, num_states: int, model, initial_pose=(0.0, 0.0, 0.0), current=True):
         super().__init__()
