@@ -170,9 +170,10 @@ class AcoParameters:
             (``scripts/bench_aco.py`` measures both).
         corridor_polish: on a map with water (travel-time cost over the terrain
             graph), move the colony's best walk to the exact fastest walk through
-            the portals of its route, a convex problem solved in closed form
-            (:mod:`planning.portal_route`); the faster of the two walks is the
-            result. Ours; default True. No effect without water (the paper's
+            the pieces of its route (the terrain pieces before the shoreline
+            strips were cut), a convex problem solved in closed form
+            (:func:`planning.portal_route.polish_walk`); the faster of the two
+            walks is the result. Ours; default True. No effect without water (the paper's
             colonies are unchanged there) or with a local search (which polishes
             the same way).
 

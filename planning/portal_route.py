@@ -15,8 +15,13 @@ Newton with a tridiagonal Hessian on a smoothed norm, then the exact norm).
 
 The closed form never exceeds the cost model's time of the same walk
 (:meth:`planning.cost.TravelCost.path_time`): the two agree except for a step
-that runs exactly along a shoreline portal, which the cost model moves at the
-faster speed.
+that runs exactly along the shoreline, which the cost model counts as whichever
+terrain makes the walk faster, crossings included.
+
+On a terrain graph with shoreline strips (:func:`planning.terrain.shore_chords`)
+the colonies' post-step polishes through the *uncut* pieces of the route
+(:func:`coarse_route`, :func:`polish_walk`): the crossing point may then move
+along the whole shoreline portal, not only along the strip the route picked.
 """
 
 from __future__ import annotations
