@@ -111,7 +111,9 @@ class PlanResult:
             (with no water, length / land speed).
         crossings: number of shoreline crossings of the path.
 
-    On a map with water, ``history`` and ``iteration_best`` are travel times [s].
+    On a map with water, ``history`` and ``iteration_best`` are travel times [s] of the
+    colony's grid walks; after the corridor post-step ``travel_time_s`` may be below
+    ``history[-1]`` (the polished walk is faster than the colony's best).
     """
 
     planner: str
