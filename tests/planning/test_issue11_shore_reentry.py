@@ -62,3 +62,36 @@ def test_dijkstra_takes_the_swim_route():
     # The re-entry is in its graph: its route swims. Through portal midpoints (half-way
     # up the 5 m strips) it is no faster than walking, so no time claim is made here.
     assert result.crossings == 2
+
+
+# The same beach with a rock on the sand below the path (x 4-6 m, y 1-3 m). It does not
+# touch the straight path, so the optimum is still BEST, but the MAKLINK links from its
+# corners cut the land and the water into more pieces.
+ROCK = parse_map({"bounds": [0, 0, 10, 10], "obstacles": [[[4, 1], [6, 1], [6, 3], [4, 3]]],
+                  "start": [1, 4], "goal": [9, 4],
+                  "water": [[[0, 5], [10, 5], [10, 10], [0, 10]]]})
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11 (second session): the optimal swim runs "
+                   "exactly along the shoreline, which land and water strips share; gcs's "
+                   "rounding (10 paths) picks a 148.6 s path (50 paths find 120.641 s), the "
+                   "colonies' Dijkstra route stays on the sand strips (129.0 s)")
+@pytest.mark.parametrize("planner", ["gcs", "improved-aco"])
+def test_the_swim_past_a_rock(planner):
+    import systems.gcs_planner  # noqa: F401  (registers gcs)
+
+    cost = TravelCost.for_map(ROCK, RobotSpeeds(0.05, 0.10, 3.0))
+    result = plan(ROCK, planner, seed=1, cost=cost)
+    tolerance = 1e-4 if planner == "gcs" else 0.03
+    assert cost.path_time(result.path) <= BEST * (1 + tolerance)
+
+
+def test_the_swim_past_a_rock_beats_the_sand():
+    # What the strips do buy there: both planners now swim (160 s before).
+    import systems.gcs_planner  # noqa: F401  (registers gcs)
+
+    cost = TravelCost.for_map(ROCK, RobotSpeeds(0.05, 0.10, 3.0))
+    for planner in ("gcs", "improved-aco"):
+        result = plan(ROCK, planner, seed=1, cost=cost)
+        assert result.crossings >= 2
+        assert cost.path_time(result.path) < 0.95 * 8 / 0.05
