@@ -114,6 +114,7 @@ class JetAllocator:
         self._moment_cap = 2.0 * float(np.sum(np.abs(self.B[2])))
         null = vt[-1] if vt[-1].sum() >= 0 else -vt[-1]
         self.null = tuple(map(float, null))  # unit null direction n of B
+        self._every_jet_moves_mu = all(abs(v) > 1e-12 for v in self.null)
         # Step 1 in closed form: the pure yaw moments the jets can make form an interval
         # [down, up] that scales with T_max, so s = min(1, limit / N). Found once by the LP
         # with T_max = 1 and a moment far beyond reach.
@@ -124,32 +125,53 @@ class JetAllocator:
             (0.0, 0.0, 0.0, 0.0), self._particular(0.0, 0.0, -probe), 1.0)[0] * probe
 
     def _particular(self, w0: float, w1: float, w2: float) -> list[float]:
-        return [a * w0 + b * w1 + c * w2 for a, b, c in self._pinv]
+        """B^+ (w0, w1, w2): one row at a time, written out for the four jets (no
+        comprehension: the controller calls it twice a tick)."""
+        (a0, b0, c0), (a1, b1, c1), (a2, b2, c2), (a3, b3, c3) = self._pinv
+        return [a0 * w0 + b0 * w1 + c0 * w2, a1 * w0 + b1 * w1 + c1 * w2,
+                a2 * w0 + b2 * w1 + c2 * w2, a3 * w0 + b3 * w1 + c3 * w2]
 
     def _largest_fraction(self, a, b, t_max: float) -> tuple[float, float, float]:
         """(lambda*, mu_low, mu_high): the largest lambda in [0, 1] for which some mu keeps
         every a_i + lambda b_i + mu n_i in [0, t_max] (lambda = 0 must be feasible), and
         the interval of such mu at lambda*."""
-        lows, highs = [], []  # mu >= p + q lambda, mu <= p + q lambda
+        # mu >= p + q lambda for each (p, q) of lows, mu <= P + Q lambda for each of highs
+        # (plain loops instead of min/max over generators: the same floats, faster).
+        ps, qs, big_ps, big_qs = [], [], [], []
         best = 1.0
         for ai, bi, ni in zip(a, b, self.null):
             if abs(ni) > 1e-12:
-                low, high = (-ai / ni, -bi / ni), ((t_max - ai) / ni, -bi / ni)
-                if ni < 0:
-                    low, high = high, low
-                lows.append(low)
-                highs.append(high)
+                q, zero, full = -bi / ni, -ai / ni, (t_max - ai) / ni
+                ps.append(full if ni < 0 else zero)
+                big_ps.append(zero if ni < 0 else full)
+                qs.append(q)
+                big_qs.append(q)
             elif bi > 1e-15:
-                best = min(best, (t_max - ai) / bi)
+                ratio = (t_max - ai) / bi
+                if ratio < best:
+                    best = ratio
             elif bi < -1e-15:
-                best = min(best, -ai / bi)
-        for p, q in lows:
-            for P, Q in highs:
-                if q - Q > 1e-15:
-                    best = min(best, (P - p) / (q - Q))
-        best = max(best, 0.0)
-        mu_low = max((p + q * best for p, q in lows), default=-math.inf)
-        mu_high = min((p + q * best for p, q in highs), default=math.inf)
+                ratio = -ai / bi
+                if ratio < best:
+                    best = ratio
+        highs = list(zip(big_ps, big_qs))
+        for p, q in zip(ps, qs):
+            for big_p, big_q in highs:
+                if q - big_q > 1e-15:
+                    ratio = (big_p - p) / (q - big_q)
+                    if ratio < best:
+                        best = ratio
+        if 0.0 > best:
+            best = 0.0
+        mu_low, mu_high = -math.inf, math.inf
+        for k, (p, q) in enumerate(zip(ps, qs)):
+            value = p + q * best
+            if k == 0 or value > mu_low:
+                mu_low = value
+        for k, (p, q) in enumerate(highs):
+            value = p + q * best
+            if k == 0 or value < mu_high:
+                mu_high = value
         return best, mu_low, mu_high
 
     def allocate(self, wrench, max_thrust: float) -> np.ndarray:
@@ -160,13 +182,20 @@ class JetAllocator:
         Raises:
             ValueError: for a non-finite wrench, or max_thrust not finite and > 0.
         """
-        return self._allocate(wrench, max_thrust, closed_form_yaw=True)
+        return np.array(self._allocate(wrench, max_thrust))
+
+    def allocate_floats(self, wrench, max_thrust: float) -> list[float]:
+        """:meth:`allocate` as a list of floats (the controller's per-tick call: no array)."""
+        return self._allocate(wrench, max_thrust)
 
     def allocate_by_lp(self, wrench, max_thrust: float) -> np.ndarray:
-        """:meth:`allocate` with step 1 solved by the LP too (the reference the tests use)."""
-        return self._allocate(wrench, max_thrust, closed_form_yaw=False)
+        """:meth:`allocate` with both steps solved by the LP (the reference the tests use):
+        step 1 without its closed form, step 2 without the whole-request shortcut."""
+        return np.array(self._allocate(wrench, max_thrust, closed_form_yaw=False,
+                                       shortcut=False))
 
-    def _allocate(self, wrench, max_thrust: float, closed_form_yaw: bool) -> np.ndarray:
+    def _allocate(self, wrench, max_thrust: float, closed_form_yaw: bool = True,
+                  shortcut: bool = True) -> list[float]:
         x, y, n = float(wrench[0]), float(wrench[1]), float(wrench[2])
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(n)):
             raise ValueError(f"allocation: the wrench (X, Y, N) must be finite, got "
@@ -195,9 +224,39 @@ class JetAllocator:
             s = 1.0 if n >= self._yaw_down else self._yaw_down / n
         else:
             s = 1.0
-        a = [s * t for t in turn]
+        t0, t1, t2, t3 = turn
+        a = [s * t0, s * t1, s * t2, s * t3]
         b = self._particular(x, y, 0.0)
+        null = self.null
+        if shortcut and self._every_jet_moves_mu:
+            # The common case first: the whole request fits (lambda = 1), i.e. every lower
+            # bound on mu is below every upper bound. With this margin each of the LP's
+            # ratios is > 1, so it would give lambda = 1 and these same bounds (the same
+            # floats: q * 1.0 = q); tests/systems/test_allocation_fast.py checks it.
+            # (Conditional expressions for min and max: the same results, as the builtins
+            # keep the first of equal values, without a call.)
+            mu_low = mu_high = None
+            for ai, bi, ni in zip(a, b, null):
+                q = -bi / ni
+                if ni > 0:
+                    low, high = -ai / ni + q, (1.0 - ai) / ni + q
+                else:
+                    low, high = (1.0 - ai) / ni + q, -ai / ni + q
+                if mu_low is None:
+                    mu_low, mu_high = low, high
+                else:
+                    mu_low = low if low > mu_low else mu_low
+                    mu_high = high if high < mu_high else mu_high
+            if mu_low + 1e-12 < mu_high:
+                mu = mu_low if mu_low > 0.0 else 0.0
+                mu = mu_high if mu_high < mu else mu
+                thrusts = []
+                for ai, bi, ni in zip(a, b, null):
+                    value = ai + bi + mu * ni
+                    value = 0.0 if 0.0 > value else value
+                    thrusts.append((1.0 if 1.0 < value else value) * max_thrust)
+                return thrusts
         lam, mu_low, mu_high = self._largest_fraction(a, b, 1.0)
         mu = min(max(0.0, mu_low), mu_high) if mu_low <= mu_high else 0.5 * (mu_low + mu_high)
-        return np.array([min(max(ai + lam * bi + mu * ni, 0.0), 1.0) * max_thrust
-                         for ai, bi, ni in zip(a, b, self.null)])
+        return [min(max(ai + lam * bi + mu * ni, 0.0), 1.0) * max_thrust
+                for ai, bi, ni in zip(a, b, null)]
