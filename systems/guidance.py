@@ -139,8 +139,14 @@ def advance_waypoint(waypoints: np.ndarray, index: int, position: np.ndarray,
     ``geometries``: :func:`segment_geometries` of the waypoints, when known.
     """
     last = len(waypoints) - 1
-    index = max(1, min(index, last))
-    stop = last if limit is None else max(1, min(limit, last))
+    # (conditional expressions for min and max: the same values, without builtin calls)
+    index = index if index < last else last
+    index = index if index > 1 else 1
+    if limit is None:
+        stop = last
+    else:
+        stop = limit if limit < last else last
+        stop = stop if stop > 1 else 1
     while index < stop:
         s, _, length, _ = segment_frame(waypoints[index - 1], waypoints[index], position,
                                         None if geometries is None else geometries[index])
@@ -223,7 +229,8 @@ def alpha_beta_step(estimate, measured, valid: bool, dt: float, alpha: float, be
         return px, py, wrap_angle(ppsi), vx, vy, vpsi
     ex, ey, epsi = measured[0] - px, measured[1] - py, wrap_angle(measured[2] - ppsi)
     gap = dt if since is None else since
-    gain = min(beta * gap / dt, _BETA_GAP_LIMIT) / gap
+    fraction = beta * gap / dt
+    gain = (_BETA_GAP_LIMIT if _BETA_GAP_LIMIT < fraction else fraction) / gap
     return (px + alpha * ex, py + alpha * ey, wrap_angle(ppsi + alpha * epsi),
             vx + gain * ex, vy + gain * ey, vpsi + gain * epsi)
 
@@ -255,17 +262,23 @@ def corner_speed(p: ControllerParameters, waypoints, index: int, cosines=None) -
     cos_turn = corner_cosine(waypoints, index) if cosines is None else cosines[index]
     if cos_turn is None:
         return p.cruise_speed
-    return p.cruise_speed * max(p.min_corner_fraction, cos_turn)
+    floor = p.min_corner_fraction
+    return p.cruise_speed * (cos_turn if cos_turn > floor else floor)
 
 
 def desired_speed(p: ControllerParameters, distance_to_goal: float,
                   distance_to_waypoint: float = math.inf, waypoint_speed: float = math.inf
                   ) -> float:
     """Speed [m/s]: cruise, braking to the waypoint's corner speed and to zero at the goal."""
-    braking = math.sqrt(2.0 * p.braking_deceleration * max(distance_to_goal, 0.0))
-    corner = math.sqrt(min(waypoint_speed, p.cruise_speed) ** 2
-                       + 2.0 * p.braking_deceleration * max(distance_to_waypoint, 0.0))
-    return min(p.cruise_speed, braking, corner)
+    # (conditional expressions for min and max: the same values, without builtin calls)
+    cruise, deceleration = p.cruise_speed, p.braking_deceleration
+    braking = math.sqrt(2.0 * deceleration * (0.0 if 0.0 > distance_to_goal
+                                              else distance_to_goal))
+    passing = cruise if cruise < waypoint_speed else waypoint_speed
+    corner = math.sqrt(passing ** 2 + 2.0 * deceleration * (
+        0.0 if 0.0 > distance_to_waypoint else distance_to_waypoint))
+    fastest = braking if braking < cruise else cruise
+    return corner if corner < fastest else fastest
 
 
 def translation_force(sphere_drag, velocity_kp: float, desired, estimate

@@ -154,6 +154,17 @@ def surge_drag(p: SphereParameters, speed: float) -> float:
     return (p.linear_damping + p.quadratic_damping * abs(speed)) * speed
 
 
+def surge_drag_function(p: SphereParameters):
+    """:func:`surge_drag` for one sphere, its coefficients computed once: speed [m/s] ->
+    drag [N], the same values (the controller calls it every tick)."""
+    linear, quadratic = p.linear_damping, p.quadratic_damping
+
+    def drag(speed: float) -> float:
+        return (linear + quadratic * abs(speed)) * speed
+
+    return drag
+
+
 def derivatives(
     p: SphereParameters,
     eta: np.ndarray,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 
 import numpy as np
@@ -25,7 +24,7 @@ from systems.guidance import (
     translation_force,
     wrap_angle,
 )
-from systems.hydrodynamics import SphereParameters, surge_drag
+from systems.hydrodynamics import SphereParameters, surge_drag_function
 
 #: Estimator state: x, y, psi, x_dot, y_dot, psi_dot, initialised flag, time since the
 #: last valid sample [s].
@@ -122,7 +121,7 @@ class WaypointController(LeafSystem):
         self._sphere = sphere
         self._jets = jets
         self._allocator = JetAllocator(allocation_matrix(jets))
-        self._drag = functools.partial(surge_drag, sphere)  # drag [N] at a speed [m/s]
+        self._drag = surge_drag_function(sphere)  # drag [N] at a speed [m/s]
         self._waypoints_port = self.DeclareAbstractInputPort(
             "waypoints", Value(np.zeros((0, 2))))
         self._flags_port = self.DeclareAbstractInputPort(
@@ -224,7 +223,7 @@ class WaypointController(LeafSystem):
             coasting = not on_land
         path, targets, geometries, cosines = self._route_cache.Eval(context)
         measured = self._pose_port.Eval(context).tolist()
-        valid = self._valid_port.Eval(context)[0] > 0.5
+        valid = self._valid_port.Eval(context).tolist()[0] > 0.5  # (a Python bool)
         state = context.get_discrete_state()
         memory = state.get_value(self._memory_index).tolist()
         estimate = memory[:_ESTIMATE_SIZE]
@@ -252,7 +251,8 @@ class WaypointController(LeafSystem):
             position = (x, y)
             speed = math.hypot(vx, vy)
             count, dwell = int(mission[0]), float(mission[1])
-            radius = max(p.acceptance_radius, speed * p.anticipation_time)
+            radius = speed * p.anticipation_time
+            radius = radius if radius > p.acceptance_radius else p.acceptance_radius
             course = u_d = None
             if dwell >= 0:  # dwelling at the target just reached (the active waypoint)
                 dwell += p.period

@@ -105,3 +105,21 @@ def test_precomputed_geometry_gives_the_same_values_to_the_last_bit():
             assert (segment_frame(path[index - 1], path[index], position, geometries[index])
                     == segment_frame(path[index - 1], path[index], position))
             assert corner_speed(p, path, index, cosines) == corner_speed(p, path, index)
+
+
+def test_desired_speed_is_the_min_of_its_three_limits_for_any_input():
+    # desired_speed writes min and max as conditional expressions (no builtin calls per
+    # tick); they must keep the builtins' values, zeros' signs and infinities included.
+    rng = np.random.default_rng(8)
+    p = ControllerParameters()
+    values = [0.0, -0.0, math.inf, 1e-300, -1e-300, 0.05, 3.0]
+    cases = [(float(a), float(b), float(c)) for a in values for b in values for c in values]
+    cases += [tuple(map(float, rng.normal(size=3))) for _ in range(300)]
+    for goal, waypoint, speed in cases:
+        speed = abs(speed)
+        braking = math.sqrt(2.0 * p.braking_deceleration * max(goal, 0.0))
+        corner = math.sqrt(min(speed, p.cruise_speed) ** 2
+                           + 2.0 * p.braking_deceleration * max(waypoint, 0.0))
+        expected = min(p.cruise_speed, braking, corner)
+        got = desired_speed(p, goal, waypoint, speed)
+        assert got == expected and math.copysign(1, got) == math.copysign(1, expected)

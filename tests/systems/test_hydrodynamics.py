@@ -178,3 +178,12 @@ def test_free_neutral_sphere_moves_with_an_oscillating_current():
         nu = plant_context.get_continuous_state_vector().CopyToVector()[3:5]
         worst = max(worst, float(np.linalg.norm(nu - current_velocity(flow, t))))
     assert worst < 1e-6  # the swing is 0.08 m/s peak to peak
+
+
+def test_the_precomputed_surge_drag_gives_surge_drags_values():
+    from systems.hydrodynamics import surge_drag, surge_drag_function
+
+    p = SphereParameters()
+    drag = surge_drag_function(p)
+    for speed in np.concatenate([np.linspace(-0.5, 0.5, 101), [0.0, -0.0, 1e-300, 7.0]]):
+        assert drag(float(speed)) == surge_drag(p, float(speed))
