@@ -202,19 +202,23 @@ class TravelCost:
             if length == 0.0:
                 continue
             cuts = [0.0, 1.0]
-            hit = LineString([a, b]).intersection(self._shore)
-            for part in getattr(hit, "geoms", [hit]):
-                if part.is_empty:
-                    continue
-                for xy in np.asarray(part.coords):
-                    cuts.append(float(np.dot(xy - a, b - a) / length**2))
+            segment = LineString([a, b])
+            # Cut where the segment meets the shoreline and where it enters or leaves
+            # the shore band, so that a stretch is "along the shoreline" exactly where
+            # segment_times counts it at the faster speed (no free band stretch).
+            for hit in (segment.intersection(self._shore), segment.intersection(self._band)):
+                for part in getattr(hit, "geoms", [hit]):
+                    if part.is_empty:
+                        continue
+                    for xy in np.asarray(part.coords):
+                        cuts.append(float(np.dot(xy - a, b - a) / length**2))
             cuts = sorted(min(max(c, 0.0), 1.0) for c in cuts)
             for t0, t1 in zip(cuts[:-1], cuts[1:]):
                 piece = (t1 - t0) * length
                 if piece <= 1e-12:
                     continue
                 mid = Point(a + 0.5 * (t0 + t1) * (b - a))
-                if self._shore.distance(mid) <= SHORE_TOLERANCE:
+                if self._band.covers(mid):
                     kind = 2
                 else:
                     kind = int(bool(self.water.covers(mid)))

@@ -1,0 +1,291 @@
+"""Issue 11, second independent tester: hostile amphibious maps.
+
+Every expected value is computed by hand here (Snell's law solved with a 1-D root
+finder, straight lines, corner detours), never taken from the code under test.
+Maps are 10 x 10 m with no robot radius unless said otherwise; the speeds are given
+per test (land 0.05 m/s, water 0.10 m/s, 3 s per crossing unless said otherwise).
+"""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq, minimize_scalar
+from shapely.geometry import LineString, Polygon, box
+
+from planning.cost import RobotSpeeds, TravelCost
+from planning.maps import parse_map
+from planning.planners import plan
+
+ROOT = Path(__file__).resolve().parents[2]
+SPEEDS = RobotSpeeds(0.05, 0.10, 3.0)
+
+
+def _gcs():
+    import systems.gcs_planner  # noqa: F401  (registers gcs)
+
+
+def _map(water, start, goal, obstacles=(), size=10.0):
+    return parse_map({"bounds": [0, 0, size, size], "obstacles": [list(map(list, o)) for o in obstacles],
+                      "start": list(start), "goal": list(goal),
+                      "water": [list(map(list, w)) for w in water]})
+
+
+def _snell(start, goal, shore_y, v_start, v_goal):
+    """Fastest time [s] from start (below y = shore_y) to goal (above), no crossing time."""
+    (sx, sy), (gx, gy) = start, goal
+    a, b = shore_y - sy, gy - shore_y
+
+    def slope(x):  # d time / d x of the crossing point: zero at Snell's law
+        return (x - sx) / math.hypot(x - sx, a) / v_start - (gx - x) / math.hypot(gx - x, b) / v_goal
+
+    x = brentq(slope, sx, gx)
+    return math.hypot(x - sx, a) / v_start + math.hypot(gx - x, b) / v_goal
+
+
+# ----------------------------------------------------------------- Snell, many angles
+
+SNELL_CASES = [(vl, vw, gx) for vl, vw in [(0.05, 0.10), (0.10, 0.05), (0.02, 0.20), (0.08, 0.10)]
+               for gx in (9.0, 5.0, 3.0)]
+
+
+@pytest.mark.parametrize("land, water, goal_x", SNELL_CASES)
+def test_snell_many_angles_and_speed_ratios(land, water, goal_x):
+    """Shoreline y = 4 m, water above, start (1, 1) on land, goal (goal_x, 9) in water."""
+    _gcs()
+    spec = _map([[(0, 4), (10, 4), (10, 10), (0, 10)]], (1, 1), (goal_x, 9))
+    cost = TravelCost.for_map(spec, RobotSpeeds(land, water, 2.0))
+    best = _snell((1, 1), (goal_x, 9), 4.0, land, water) + 2.0
+    for planner, tolerance in (("gcs", 1e-4), ("improved-aco", 1e-2)):
+        result = plan(spec, planner, seed=1, cost=cost)
+        time_s = cost.path_time(result.path)
+        assert abs(time_s / best - 1) <= tolerance, planner
+        assert result.crossings == 1
+        assert result.travel_time_s == pytest.approx(time_s, rel=1e-12)
+
+
+@pytest.mark.parametrize("scale", [1e3])
+def test_snell_time_scales_with_length_on_a_huge_map(scale):
+    _gcs()
+    s = scale
+    spec = _map([[(0, 4 * s), (10 * s, 4 * s), (10 * s, 10 * s), (0, 10 * s)]], (s, s), (9 * s, 9 * s),
+                size=10 * s)
+    cost = TravelCost.for_map(spec, RobotSpeeds(0.05, 0.10, 2.0 * s))
+    best = s * (_snell((1, 1), (9, 9), 4.0, 0.05, 0.10) + 2.0)
+    for planner, tolerance in (("gcs", 1e-4), ("improved-aco", 1e-2)):
+        assert abs(cost.path_time(plan(spec, planner, seed=1, cost=cost).path) / best - 1) <= tolerance
+
+
+# ----------------------------------------------------------------- tiny maps (defects)
+
+@pytest.mark.xfail(strict=True, reason="issue 11: cost.CROSSING_TOLERANCE (1 mm) is absolute: on a "
+                   "map scaled by 1e-3 a 0.5 mm river is 'either terrain' and its 2 crossings vanish")
+def test_a_thin_river_on_a_tiny_map_still_costs_two_crossings():
+    s = 1e-3
+    spec = _map([[(0, 4 * s), (10 * s, 4 * s), (10 * s, 4.5 * s), (0, 4.5 * s)]], (2 * s, s), (2 * s, 9 * s),
+                size=10 * s)
+    cost = TravelCost.for_map(spec, RobotSpeeds(0.05, 0.10, 3.0 * s))
+    straight = [(2 * s, s), (2 * s, 9 * s)]
+    assert cost.crossings(straight) == 2
+    assert cost.path_time(straight) == pytest.approx(s * (7.5 / 0.05 + 0.5 / 0.10 + 2 * 3.0), rel=1e-6)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11: cost.SHORE_TOLERANCE (1e-6 m) is absolute: on a "
+                   "map scaled by 1e-3 a transversal crossing gets ~1e-4 relative of its length at the "
+                   "faster speed (gcs then reports 2.5e-4 below the Snell optimum)")
+def test_a_transversal_crossing_costs_the_same_at_every_scale():
+    for s in (1.0, 1e-3):
+        spec = _map([[(0, 4 * s), (10 * s, 4 * s), (10 * s, 10 * s), (0, 10 * s)]], (s, s), (9 * s, 9 * s),
+                    size=10 * s)
+        cost = TravelCost.for_map(spec, RobotSpeeds(0.05, 0.10, 3.0 * s))
+        path = np.array([(1, 1), (3.5, 4), (9, 9)]) * s
+        hand = s * (math.hypot(2.5, 3) / 0.05 + math.hypot(5.5, 5) / 0.10 + 3.0)
+        assert cost.path_time(path) == pytest.approx(hand, rel=1e-6), s
+
+
+# ----------------------------------------------------------------- the shore band (fixed)
+
+POND = [[(3, 2), (7, 2), (7, 8), (3, 8)]]
+AROUND = 2 * math.hypot(2, 3) / 0.05 + 4 / 0.05  # (1,5) -> (3,2) -> (7,2) -> (9,5) on land [s]
+
+
+def test_a_land_path_grazing_the_shore_is_walked_all_the_way():
+    """A walk past the pond that leaves its corner at a grazing angle (3 um over 4 m)
+    used to get the 1.3 m it spends within 1e-6 m of the shore at the water's speed
+    for free (210.9 s instead of 224.2 s): segment_times counted the shore band at
+    the faster speed while the terrain labels saw one land stretch (fixed in
+    planning/cost.py by this tester: stretches are cut at the band's edges)."""
+    spec = _map(POND, (1, 5), (9, 5))
+    cost = TravelCost.for_map(spec, RobotSpeeds(0.05, 0.10, 1e4))
+    path = np.array([(1, 5), (3, 2), (7, 2 - 3e-6), (9, 5)])
+    length = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+    assert cost.crossings(path) == 0
+    assert cost.path_time(path) == pytest.approx(length / 0.05, rel=1e-9)
+
+
+def test_huge_crossing_time_avoids_the_pond_and_nobody_beats_the_walk_around():
+    _gcs()
+    spec = _map(POND, (1, 5), (9, 5))
+    cost = TravelCost.for_map(spec, RobotSpeeds(0.05, 0.10, 1e4))
+    for planner in ("dijkstra", "aco", "improved-aco", "gcs"):
+        result = plan(spec, planner, seed=1, cost=cost)
+        assert result.crossings == 0, planner
+        assert result.travel_time_s >= AROUND * (1 - 1e-7), planner  # no loophole
+        if planner != "dijkstra":
+            assert result.travel_time_s <= AROUND * (1 + 1e-4), planner
+    # visibility stays the shortest path: straight through the pond, 2 crossings
+    assert plan(spec, "visibility", cost=cost).travel_time_s == pytest.approx(
+        4 / 0.05 + 4 / 0.10 + 2e4, rel=1e-9)
+
+
+def test_zero_crossing_time_swims_straight_through_the_pond():
+    _gcs()
+    spec = _map(POND, (1, 5), (9, 5))
+    cost = TravelCost.for_map(spec, RobotSpeeds(0.05, 0.10, 0.0))
+    for planner in ("aco", "improved-aco", "gcs", "visibility"):
+        result = plan(spec, planner, seed=1, cost=cost)
+        assert result.travel_time_s == pytest.approx(4 / 0.05 + 4 / 0.10, rel=1e-6), planner
+
+
+# ----------------------------------------------------------------- a river to cross
+
+def test_crossing_a_river_with_two_parallel_shorelines():
+    """River 4 <= y <= 6 across the field; (2, 1) -> (8, 9). By symmetry both land legs
+    run a along x over their 3 m; the swim covers the rest: one variable."""
+    _gcs()
+    spec = _map([[(0, 4), (10, 4), (10, 6), (0, 6)]], (2, 1), (8, 9))
+    for crossing in (3.0, 1e4):
+        cost = TravelCost.for_map(spec, RobotSpeeds(0.05, 0.10, crossing))
+        f = lambda a: 2 * math.hypot(a, 3) / 0.05 + math.hypot(6 - 2 * a, 2) / 0.10  # noqa: E731
+        best = minimize_scalar(f, bounds=(0, 3), method="bounded", options={"xatol": 1e-10}).fun \
+            + 2 * crossing
+        for planner, tolerance in (("gcs", 1e-4), ("improved-aco", 3e-2), ("aco", 3e-2)):
+            result = plan(spec, planner, seed=1, cost=cost)
+            assert result.crossings == 2
+            assert abs(result.travel_time_s / best - 1) <= tolerance, (planner, crossing)
+
+
+# ----------------------------------------------------------------- shore start / goal
+
+def test_start_on_the_shoreline_swims_without_a_crossing():
+    _gcs()
+    spec = _map([[(0, 4), (10, 4), (10, 10), (0, 10)]], (2, 4), (8, 9))
+    cost = TravelCost.for_map(spec, SPEEDS)
+    for planner in ("dijkstra", "aco", "improved-aco", "gcs", "visibility"):
+        result = plan(spec, planner, seed=1, cost=cost)
+        assert result.crossings == 0, planner
+        if planner != "dijkstra":
+            assert result.travel_time_s == pytest.approx(math.hypot(6, 5) / 0.10, rel=1e-6), planner
+
+
+SHORE_GOAL = _map([[(0, 4), (10, 4), (10, 10), (0, 10)]], (2, 1), (8, 4))
+# Snell's head wave: walk 3 m deep at sin(theta) = 1/2, then swim along the shore.
+SHORE_GOAL_BEST = 2 * math.sqrt(3) / 0.05 + (6 - math.sqrt(3)) / 0.10 + 3.0  # 114.96 s
+
+
+def test_gcs_swims_along_the_shore_to_a_goal_on_the_shoreline():
+    _gcs()
+    cost = TravelCost.for_map(SHORE_GOAL, SPEEDS)
+    result = plan(SHORE_GOAL, "gcs", cost=cost)
+    assert result.travel_time_s == pytest.approx(SHORE_GOAL_BEST, rel=1e-4)
+    assert result.travel_time_s >= SHORE_GOAL_BEST * (1 - 1e-6)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11: the colonies stay on the Dijkstra route of the "
+                   "strip graph (aco 125.2 s, improved-aco 122.2 s, +6.3 %); with "
+                   "--local-search iteration --routes 5 both reach 114.96 s")
+def test_improved_aco_swims_along_the_shore_to_a_goal_on_the_shoreline():
+    cost = TravelCost.for_map(SHORE_GOAL, SPEEDS)
+    result = plan(SHORE_GOAL, "improved-aco", seed=1, cost=cost)
+    assert result.travel_time_s <= SHORE_GOAL_BEST * 1.03
+
+
+# A 1 m pond on the diagonal inside one MAKLINK cell (the only obstacle is far away).
+CELL_POND = _map([[(3, 3), (4, 3), (4, 4), (3, 4)]], (1, 1), (6, 6), obstacles=[[(8, 8), (9, 8), (9, 9), (8, 9)]])
+STRAIGHT = 4 * math.sqrt(2) / 0.05 + math.sqrt(2) / 0.10 + 2 * 3.0  # straight through it [s]
+
+
+def test_gcs_swims_through_a_pond_inside_one_cell():
+    _gcs()
+    cost = TravelCost.for_map(CELL_POND, SPEEDS)
+    assert plan(CELL_POND, "gcs", cost=cost).travel_time_s <= STRAIGHT * (1 + 1e-4)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11: the Dijkstra route over portal midpoints walks "
+                   "round the 1 m pond (144.2 s, +8.2 % over the straight swim); the colony and the "
+                   "corridor post-step cannot leave that route (--routes 5 finds 133.28 s)")
+def test_improved_aco_swims_through_a_pond_inside_one_cell():
+    cost = TravelCost.for_map(CELL_POND, SPEEDS)
+    assert plan(CELL_POND, "improved-aco", seed=1, cost=cost).travel_time_s <= STRAIGHT * 1.03
+
+
+# ----------------------------------------------------------------- hostile geometry
+
+PONDS = [[(x, y), (x + 0.6, y), (x + 0.6, y + 0.6), (x, y + 0.6)] for x in (1.5, 3.5, 5.5, 7.5)
+         for y in (1.5, 3.5, 5.5, 7.5)]
+HOSTILE = {
+    # water touching the bounds and an obstacle's sides
+    "touching": ([[(0, 6), (4, 6), (4, 10), (0, 10)], [(6, 0), (10, 0), (10, 4), (6, 4)]],
+                 (1, 1), (9, 9), [[(4, 3), (6, 3), (6, 7), (4, 7)]]),
+    # a 1 cm strip, far narrower than the strip spacing
+    "thin-strip": ([[(0, 5), (10, 5), (10, 5.01), (0, 5.01)]], (1, 1), (9, 9), []),
+    # sixteen small ponds and a rock
+    "ponds": (PONDS, (0.5, 0.5), (9.5, 9.5), [[(2.3, 4.4), (3.2, 4.4), (3.2, 5.3), (2.3, 5.3)]]),
+    # an island: a water ring from four overlapping polygons, goal on the island
+    "island": ([[(2, 2), (8, 2), (8, 3), (2, 3)], [(2, 7), (8, 7), (8, 8), (2, 8)],
+                [(2, 2), (3, 2), (3, 8), (2, 8)], [(7, 2), (8, 2), (8, 8), (7, 8)]],
+               (0.5, 0.5), (5, 5), [[(4, 4.5), (4.5, 4.5), (4.5, 5.5), (4, 5.5)]]),
+    # start in water, goal on land, rock on the sand
+    "water-start": ([[(0, 4), (10, 4), (10, 10), (0, 10)]], (2, 8), (8, 1), [[(4, 3), (6, 3), (6, 5), (4, 5)]]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(HOSTILE))
+def test_every_plan_is_collision_free_in_bounds_and_reports_its_own_time(name):
+    _gcs()
+    water, start, goal, obstacles = HOSTILE[name]
+    spec = _map(water, start, goal, obstacles)
+    cost = TravelCost.for_map(spec, SPEEDS)
+    rocks = [Polygon(o) for o in obstacles]
+    field = box(0, 0, 10, 10).buffer(1e-9)
+    times = {}
+    for planner in ("dijkstra", "aco", "improved-aco", "gcs", "visibility"):
+        result = plan(spec, planner, seed=1, cost=cost)
+        line = LineString(result.path)
+        assert np.allclose(result.path[0], start) and np.allclose(result.path[-1], goal)
+        assert field.covers(line), planner
+        assert all(line.intersection(r).length <= 1e-9 for r in rocks), planner
+        assert result.travel_time_s == pytest.approx(cost.path_time(result.path), rel=1e-12)
+        assert result.crossings == cost.crossings(result.path)
+        times[planner] = result.travel_time_s
+    # the fastest planner is never beaten by the shortest path by more than rounding
+    assert times["gcs"] <= times["visibility"] * (1 + 1e-6)
+
+
+def test_plan_cli_json_on_a_water_map_matches_the_cost_model(tmp_path):
+    """plan.py --json: travel_time_s and crossings recomputed from the returned path by
+    hand (land and water lengths from shapely, terrain changes counted)."""
+    path = ROOT / "data" / "maps" / "amphibious-beach.yaml"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "plan.py"), str(path), "--planner",
+                          "improved-aco", "--json", "--land-speed", "0.04", "--water-speed", "0.12",
+                          "--crossing-time", "7"], capture_output=True, text=True, env=env, check=True)
+    data = json.loads(out.stdout)
+    from planning.maps import load_map, water_region
+
+    water = water_region(load_map(path))
+    points = np.asarray(data["path"])
+    line = LineString(points)
+    wet = line.intersection(water).length
+    hand = (line.length - wet) / 0.04 + wet / 0.12
+    inside = [water.buffer(-1e-4).contains(LineString(points[k:k + 2]).interpolate(0.5, normalized=True))
+              for k in range(len(points) - 1)]
+    changes = sum(a != b for a, b in zip(inside[:-1], inside[1:]))
+    assert data["crossings"] == changes
+    assert data["travel_time_s"] == pytest.approx(hand + 7 * changes, rel=1e-5)
+    assert data["length"] == pytest.approx(line.length, rel=1e-12)
