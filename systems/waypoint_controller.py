@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -14,11 +15,13 @@ from systems.guidance import (
     ControllerParameters,
     advance_waypoint,
     alpha_beta_step,
+    corner_cosines,
     corner_speed,
     desired_speed,
     heading_for_force,
     los_course,
     segment_frame,
+    segment_geometries,
     translation_force,
     wrap_angle,
 )
@@ -61,8 +64,9 @@ class WaypointController(LeafSystem):
     leaves. Near a target it homes on it, as on the goal. The goal counts as
     reached only after every target.
 
-    The waypoints, converted once per plan to float pairs, and the target indices
-    live in cache entries of the Context (invalidated when their inputs change).
+    The waypoints, converted once per plan to float pairs, the target indices and
+    the segments' geometry live in a cache entry of the Context (invalidated when
+    the waypoints or target flags change).
 
     .. pydrake_system::
         name: WaypointController
@@ -118,23 +122,24 @@ class WaypointController(LeafSystem):
         self._sphere = sphere
         self._jets = jets
         self._allocator = JetAllocator(allocation_matrix(jets))
-        self._drag = lambda speed: surge_drag(sphere, speed)
+        self._drag = functools.partial(surge_drag, sphere)  # drag [N] at a speed [m/s]
         self._waypoints_port = self.DeclareAbstractInputPort(
             "waypoints", Value(np.zeros((0, 2))))
-        self._path_cache = self.DeclareCacheEntry(
-            "waypoints as (x, y) float pairs",
-            ValueProducer(allocate=lambda: AbstractValue.Make([]), calc=self._calc_path),
-            {self._waypoints_port.ticket()})
         self._flags_port = self.DeclareAbstractInputPort(
             "target_flags", Value(np.zeros(0, dtype=bool)))
-        self._targets_cache = self.DeclareCacheEntry(
-            "indices of the target waypoints",
-            ValueProducer(allocate=lambda: AbstractValue.Make([]), calc=self._calc_targets),
+        self._route_cache = self.DeclareCacheEntry(
+            "(waypoints as (x, y) float pairs, indices of the target waypoints)",
+            ValueProducer(allocate=lambda: AbstractValue.Make(([], [], [], [])),
+                          calc=self._calc_route),
             {self._flags_port.ticket(), self._waypoints_port.ticket()})
         self._pose_port = self.DeclareVectorInputPort("measured_pose", 3)
         self._valid_port = self.DeclareVectorInputPort("measurement_valid", 1)
         self._mode_port = self.DeclareVectorInputPort("mode", 1)
-        self._estimate_index = self.DeclareDiscreteState(_ESTIMATE_SIZE)
+        # One group read and written every tick: the estimate, then the status and the
+        # mission status (index, reached, count, dwell); the output groups below hold
+        # copies of the last two pairs, rewritten only when they change.
+        self._memory_index = self.DeclareDiscreteState(
+            np.array([0.0] * _ESTIMATE_SIZE + [1.0, 0.0, 0.0, -1.0]))
         self._status_index = self.DeclareDiscreteState(np.array([1.0, 0.0]))
         self._thrust_index = self.DeclareDiscreteState(4)
         self._mission_index = self.DeclareDiscreteState(np.array([0.0, -1.0]))
@@ -167,21 +172,20 @@ class WaypointController(LeafSystem):
     def get_mission_status_output_port(self):
         return self._mission_port
 
-    def _calc_targets(self, context, value) -> None:
-        """Indices of the flagged waypoints, in order (the cache entry's calc)."""
+    def _calc_route(self, context, value) -> None:
+        """(The waypoints as a list of float pairs, the indices of the flagged waypoints in
+        order, the segments' geometry, the corners' cosines): the cache entry's calc, one
+        Eval a tick for all (computed once per plan, not each tick)."""
+        waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float).reshape(-1, 2)
         flags = np.asarray(self._flags_port.Eval(context) if self._flags_port.HasValue(context)
                            else np.zeros(0, dtype=bool), dtype=bool).reshape(-1)
-        n = len(np.asarray(self._waypoints_port.Eval(context)).reshape(-1, 2))
-        if flags.size and flags.size != n:
-            raise ValueError(f"target_flags: {flags.size} flags for {n} waypoints")
-        value.set_value([int(k) for k in np.flatnonzero(flags)])
+        if flags.size and flags.size != len(waypoints):
+            raise ValueError(f"target_flags: {flags.size} flags for {len(waypoints)} waypoints")
+        path = [(float(x), float(y)) for x, y in waypoints]
+        value.set_value((path, [int(k) for k in np.flatnonzero(flags)],
+                         segment_geometries(path), corner_cosines(path)))
 
-    def _calc_path(self, context, value) -> None:
-        """The waypoints as a list of float pairs (the cache entry's calc)."""
-        waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float)
-        value.set_value([(float(x), float(y)) for x, y in waypoints.reshape(-1, 2)])
-
-    def _brake(self, estimate: list[float]) -> np.ndarray:
+    def _brake(self, estimate: list[float]) -> list[float] | tuple[float, ...]:
         """Jet thrusts that brake a coasting robot without measurements; updates the estimate.
 
         The force opposes the predicted world velocity (the velocity loop with a zero
@@ -196,11 +200,11 @@ class WaypointController(LeafSystem):
         speed = math.hypot(vx, vy)
         if speed <= p.stop_speed:
             estimate[3:5] = [0.0, 0.0]
-            return np.zeros(4)
+            return _IDLE
         fx, fy = -p.velocity_kp * vx, -p.velocity_kp * vy
         c, s_ = math.cos(psi), math.sin(psi)
-        thrusts = self._allocator.allocate((c * fx + s_ * fy, -s_ * fx + c * fy, 0.0),
-                                           self._jets.max_thrust)
+        thrusts = self._allocator.allocate_floats((c * fx + s_ * fy, -s_ * fx + c * fy, 0.0),
+                                                  self._jets.max_thrust)
         bx, by, _ = (self._allocator.B @ thrusts).tolist()
         drag = self._drag(speed) / speed
         inertia = self._sphere.mass + self._sphere.added_mass
@@ -218,14 +222,14 @@ class WaypointController(LeafSystem):
             on_land = self._mode_port.Eval(context)[0] < 0.5
             p = self._p_land if on_land else self._p
             coasting = not on_land
-        path = self._path_cache.Eval(context)
+        path, targets, geometries, cosines = self._route_cache.Eval(context)
         measured = self._pose_port.Eval(context).tolist()
         valid = self._valid_port.Eval(context)[0] > 0.5
         state = context.get_discrete_state()
-        estimate = state.get_value(self._estimate_index).tolist()
-        index, reached = state.get_value(self._status_index).tolist()
-        index = int(index)
-        mission = state.get_value(self._mission_index).tolist()
+        memory = state.get_value(self._memory_index).tolist()
+        estimate = memory[:_ESTIMATE_SIZE]
+        index, reached = int(memory[_ESTIMATE_SIZE]), memory[_ESTIMATE_SIZE + 1]
+        mission = memory[_ESTIMATE_SIZE + 2:]
 
         holding = estimate[7] > p.max_dead_reckoning  # before this sample
         since = estimate[7] + p.period  # time since the last valid sample [s]
@@ -247,7 +251,6 @@ class WaypointController(LeafSystem):
             x, y, psi, vx, vy, r = estimate[:6]
             position = (x, y)
             speed = math.hypot(vx, vy)
-            targets = self._targets_cache.Eval(context)
             count, dwell = int(mission[0]), float(mission[1])
             radius = max(p.acceptance_radius, speed * p.anticipation_time)
             course = u_d = None
@@ -265,7 +268,8 @@ class WaypointController(LeafSystem):
                         u_d = desired_speed(p, gap)
             if course is None:
                 upcoming = targets[count] if count < len(targets) else None
-                index = advance_waypoint(path, index, position, radius, upcoming)
+                index = advance_waypoint(path, index, position, radius, upcoming,
+                                         geometries)
                 if upcoming is not None and index == upcoming:
                     tx, ty = path[index]
                     gap = math.hypot(tx - x, ty - y)
@@ -278,7 +282,8 @@ class WaypointController(LeafSystem):
                             dwell, course, u_d = 0.0, 0.0, 0.0
                         else:
                             upcoming = targets[count] if count < len(targets) else None
-                            index = advance_waypoint(path, index, position, radius, upcoming)
+                            index = advance_waypoint(path, index, position, radius, upcoming,
+                                         geometries)
             if course is None:
                 goal = path[-1]
                 distance = math.hypot(goal[0] - x, goal[1] - y)
@@ -308,15 +313,17 @@ class WaypointController(LeafSystem):
                     else:
                         passed = False
                         if index == last or at_target:
-                            s, _, length, _ = segment_frame(path[index - 1], aim, position)
+                            s, _, length, _ = segment_frame(path[index - 1], aim, position,
+                                                            geometries[index])
                             passed = s >= length
                         if (index == last or at_target) and (aim_distance <= p.lookahead
                                                              or passed):
                             course = math.atan2(aim[1] - y, aim[0] - x)  # home on it
                         else:
-                            course, _ = los_course(path, index, position, p.lookahead)
+                            course, _ = los_course(path, index, position, p.lookahead,
+                                                   geometries)
                         u_d = desired_speed(p, stop_distance, aim_distance,
-                                            corner_speed(p, path, index))
+                                            corner_speed(p, path, index, cosines))
             if course is not None:
                 desired = (u_d * math.cos(course), u_d * math.sin(course))
                 force = translation_force(self._drag, p.velocity_kp, desired, (vx, vy))
@@ -327,12 +334,17 @@ class WaypointController(LeafSystem):
                     -s_ * force[0] + c * force[1],
                     p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * r,
                 )
-                thrusts = self._allocator.allocate(wrench, self._jets.max_thrust)
+                thrusts = self._allocator.allocate_floats(wrench, self._jets.max_thrust)
             mission = (float(count), dwell)
-        discrete_state.get_mutable_value(self._estimate_index)[:] = estimate
-        discrete_state.get_mutable_value(self._status_index)[:] = (index, reached)
+        # (discrete_state starts as a copy of the state: unchanged groups need no write)
+        before = memory[_ESTIMATE_SIZE:]
+        memory = [*estimate, index, reached, mission[0], mission[1]]
+        discrete_state.get_mutable_value(self._memory_index)[:] = memory
+        if index != before[0] or reached != before[1]:
+            discrete_state.get_mutable_value(self._status_index)[:] = (index, reached)
         discrete_state.get_mutable_value(self._thrust_index)[:] = thrusts
-        discrete_state.get_mutable_value(self._mission_index)[:] = mission
+        if mission[0] != before[2] or mission[1] != before[3]:
+            discrete_state.get_mutable_value(self._mission_index)[:] = mission
         if reached > 0.5:
             return EventStatus.ReachedTermination(self, "goal reached")
         return None
