@@ -164,11 +164,9 @@ def coarse_route(graph: TerrainGraph, route: list[int]) -> tuple[PortalRoute, li
     (walk, swim, walk) visits the same parent twice: the coarse route keeps both visits.
     """
     nodes = [graph.start_node, *route, graph.goal_node]
-    cells = [graph.step_cell(a, b) for a, b in zip(nodes[:-1], nodes[1:])]
-    parent = graph.cell_parent or tuple(range(len(graph.cells)))
-    parents = graph.parents or graph.cells
-    owners = [parent[c] for c in cells]
-    wet = [graph.cell_in_water[c] for c in cells]
+    owners = [graph.step_parent(a, b) for a, b in zip(nodes[:-1], nodes[1:])]
+    parents = graph.parents
+    wet = [graph.parent_in_water(c) for c in owners]
     kept = [i for i in range(len(route)) if owners[i] != owners[i + 1]]
     p0, p1 = [], []
     for i in kept:

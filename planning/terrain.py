@@ -42,6 +42,7 @@ one terrain and in free space.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 import shapely
@@ -79,20 +80,36 @@ class TerrainGraph(MaklinkGraph):
     cost: TravelCost
     parents: tuple[Polygon, ...] = ()
     cell_parent: tuple[int, ...] = ()
+    link_is_chord: tuple[bool, ...] = ()
 
-    def step_cell(self, i: int, j: int) -> int:
-        """The piece a step between nodes i and j lies in (the fastest common one)."""
-        cells = self.node_cells(i) & self.node_cells(j)
-        if not cells:
+    def node_parents(self, node: int) -> set[int]:
+        """The parent pieces a node (portal, S or T) bounds or lies in."""
+        return {self.cell_parent[c] for c in self.node_cells(node)}
+
+    @functools.cached_property
+    def _parent_wet(self) -> tuple[bool, ...]:
+        wet = [False] * len(self.parents)
+        for c, k in enumerate(self.cell_parent):
+            wet[k] = self.cell_in_water[c]
+        return tuple(wet)
+
+    def parent_in_water(self, parent: int) -> bool:
+        """True when a parent piece lies in water."""
+        return self._parent_wet[parent]
+
+    def step_parent(self, i: int, j: int) -> int:
+        """The parent piece a step between nodes i and j lies in (the fastest common one).
+
+        Consecutive nodes of a network-graph route bound a common parent piece.
+        """
+        common = self.node_parents(i) & self.node_parents(j)
+        if not common:
             raise ValueError(f"nodes {i} and {j} bound no common piece")
-        return min(sorted(cells), key=lambda c: self.cost.weight(self.cell_in_water[c]))
+        return min(sorted(common), key=lambda c: self.cost.weight(self.parent_in_water(c)))
 
     def leg_weight(self, i: int, j: int) -> float:
-        """Time per metre [s/m] of the piece shared by portals i and j (node indices)."""
-        cells = self.node_cells(i) & self.node_cells(j)
-        if not cells:
-            raise ValueError(f"nodes {i} and {j} bound no common piece")
-        return min(self.cost.weight(self.cell_in_water[c]) for c in cells)
+        """Time per metre [s/m] of the parent piece shared by nodes i and j."""
+        return self.cost.weight(self.parent_in_water(self.step_parent(i, j)))
 
     def node_cells(self, node: int) -> set[int]:
         """The pieces a node (portal, S or T) bounds or lies in."""
@@ -306,18 +323,27 @@ def build_terrain_graph(graph: MaklinkGraph, cost: TravelCost,
     n = len(portals)
     midpoints = np.array([p.midpoint for p in portals]).reshape(-1, 2)
     nodes = np.vstack([midpoints, cspace.map.start, cspace.map.goal])
-    members: list[set[int]] = [set() for _ in pieces]
+    # The network graph joins the portals of each *parent* piece (convex and pure, so
+    # a straight step between two of its boundary points stays in it); the chords
+    # that cut a parent into strips are not nodes, so the strips do not pull the
+    # midpoint paths across the pieces, while the shoreline stays divided.
+    parent_in_water = [False] * len(parents)
+    for c, k in enumerate(cell_parent):
+        parent_in_water[k] = in_water[c]
+    is_chord = [cell_parent[i] == cell_parent[j] for i, j in link_cells]
+    members: list[set[int]] = [set() for _ in parents]
     for k, (i, j) in enumerate(link_cells):
-        members[i].add(k)
-        members[j].add(k)
-    piece_tree = shapely.STRtree(pieces)
+        if not is_chord[k]:
+            members[cell_parent[i]].add(k)
+            members[cell_parent[j]].add(k)
+    piece_tree = shapely.STRtree(list(parents))
     for node, p in ((n, cspace.map.start), (n + 1, cspace.map.goal)):
         for c in piece_tree.query(Point(p), predicate="covered_by"):
             members[int(c)].add(node)
     half = 0.5 * cost.crossing_time
     adjacency: dict[int, dict[int, float]] = {i: {} for i in range(n + 2)}
     for c, nodes_of_piece in enumerate(members):
-        w = cost.weight(in_water[c])
+        w = cost.weight(parent_in_water[c])
         ordered = sorted(nodes_of_piece)
         for x, a in enumerate(ordered):
             for b in ordered[x + 1:]:
@@ -340,5 +366,6 @@ def build_terrain_graph(graph: MaklinkGraph, cost: TravelCost,
         cost=cost,
         parents=parents,
         cell_parent=cell_parent,
+        link_is_chord=tuple(is_chord),
     )
 

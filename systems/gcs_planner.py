@@ -62,7 +62,15 @@ def _cell_polyhedron(cell) -> HPolyhedron:
 
 
 def corridor_cells(graph: MaklinkGraph, route: list[int]) -> set[int]:
-    """The cells a route of links (0-based, from S to T) passes through."""
+    """The cells a route of links (0-based, from S to T) passes through.
+
+    On a terrain graph with shoreline strips the route runs over the parent pieces
+    (:mod:`planning.terrain`): every strip of the parents it passes through.
+    """
+    if getattr(graph, "link_is_chord", ()):
+        nodes = [graph.start_node, *route, graph.goal_node]
+        owners = {graph.step_parent(a, b) for a, b in zip(nodes[:-1], nodes[1:])}
+        return {c for c, k in enumerate(graph.cell_parent) if k in owners}
     start_cells, goal_cells = _end_cells(graph)
     if not route:
         return start_cells & goal_cells or start_cells | goal_cells

@@ -11,12 +11,12 @@ along the shore over its 1 m depth):
 
 Every planner returned the 160 s land path: the field was one land piece and one
 water piece sharing one shoreline portal, and a path cannot visit the land piece (or
-the portal) twice. Fixed in issue 11's second session: the pieces beside a long
-shoreline portal are cut across into strips (planning.terrain.shore_chords), so the
-swim leaves from one land strip and lands on another, and the colonies' post-step
-polishes through the uncut pieces (planning.portal_route.coarse_route), where the
-route visits the land piece twice. Dijkstra over portal midpoints now takes the swim
-too, but its midpoints are not the optimum (no 3 % claim for it).
+the portal) twice. Fixed in issue 11's second session: the shoreline portal is divided
+and the pieces beside it cut across into strips (planning.terrain.shore_chords), so gcs
+can leave from one land strip and land on another; the network graph joins the
+portals of the uncut pieces with the shoreline divided, so Dijkstra's route (and the
+colonies' on it) can leave the land piece through one part of the shore and come back
+through another. Checked on the open beach and with a rock on the sand.
 """
 
 import math
@@ -45,25 +45,6 @@ def test_the_hand_computed_swim_is_what_the_cost_model_says():
     assert cost.path_time(along) == pytest.approx(BEST, rel=1e-6)
 
 
-@pytest.mark.parametrize("planner", ["gcs", "aco", "improved-aco"])
-def test_a_planner_finds_the_swim_between_two_beach_points(planner):
-    import systems.gcs_planner  # noqa: F401  (registers gcs)
-
-    cost = TravelCost.for_map(SPEC, RobotSpeeds(0.05, 0.10, 3.0))
-    result = plan(SPEC, planner, seed=1, cost=cost)
-    tolerance = 1e-4 if planner == "gcs" else 0.03
-    assert cost.path_time(result.path) <= BEST * (1 + tolerance)
-    assert result.crossings == 2
-
-
-def test_dijkstra_takes_the_swim_route():
-    cost = TravelCost.for_map(SPEC, RobotSpeeds(0.05, 0.10, 3.0))
-    result = plan(SPEC, "dijkstra", cost=cost)
-    # The re-entry is in its graph: its route swims. Through portal midpoints (half-way
-    # up the 5 m strips) it is no faster than walking, so no time claim is made here.
-    assert result.crossings == 2
-
-
 # The same beach with a rock on the sand below the path (x 4-6 m, y 1-3 m). It does not
 # touch the straight path, so the optimum is still BEST, but the MAKLINK links from its
 # corners cut the land and the water into more pieces.
@@ -72,26 +53,13 @@ ROCK = parse_map({"bounds": [0, 0, 10, 10], "obstacles": [[[4, 1], [6, 1], [6, 3
                   "water": [[[0, 5], [10, 5], [10, 10], [0, 10]]]})
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11 (second session): the optimal swim runs "
-                   "exactly along the shoreline, which land and water strips share; gcs's "
-                   "rounding (10 paths) picks a 148.6 s path (50 paths find 120.641 s), the "
-                   "colonies' Dijkstra route stays on the sand strips (129.0 s)")
-@pytest.mark.parametrize("planner", ["gcs", "improved-aco"])
-def test_the_swim_past_a_rock(planner):
+@pytest.mark.parametrize("spec", [SPEC, ROCK], ids=["beach", "rock"])
+@pytest.mark.parametrize("planner", ["gcs", "dijkstra", "aco", "improved-aco"])
+def test_a_planner_finds_the_swim_between_two_beach_points(planner, spec):
     import systems.gcs_planner  # noqa: F401  (registers gcs)
 
-    cost = TravelCost.for_map(ROCK, RobotSpeeds(0.05, 0.10, 3.0))
-    result = plan(ROCK, planner, seed=1, cost=cost)
+    cost = TravelCost.for_map(spec, RobotSpeeds(0.05, 0.10, 3.0))
+    result = plan(spec, planner, seed=1, cost=cost)
     tolerance = 1e-4 if planner == "gcs" else 0.03
     assert cost.path_time(result.path) <= BEST * (1 + tolerance)
-
-
-def test_the_swim_past_a_rock_beats_the_sand():
-    # What the strips do buy there: both planners now swim (160 s before).
-    import systems.gcs_planner  # noqa: F401  (registers gcs)
-
-    cost = TravelCost.for_map(ROCK, RobotSpeeds(0.05, 0.10, 3.0))
-    for planner in ("gcs", "improved-aco"):
-        result = plan(ROCK, planner, seed=1, cost=cost)
-        assert result.crossings >= 2
-        assert cost.path_time(result.path) < 0.95 * 8 / 0.05
+    assert result.crossings == 2

@@ -76,9 +76,13 @@ def test_route_optimum_is_snells_law(start, goal, speeds):
                       "goal": list(goal), "water": [UPPER_HALF]})
     graph, _ = terrain(spec, speeds)  # with the shoreline strips (10 along the 2 m shore)
     route, _ = dijkstra_route(graph)
-    pr, kept = coarse_route(graph, route)  # through the parent pieces: land, then water
-    assert len(pr.route) == 1 and graph.link_is_shore[pr.route[0]]
-    assert len(route) > 1
+    # The network graph's route crosses one 0.2 m part of the divided shoreline; the
+    # coarse route replaces it by the whole 2 m shore between the uncut pieces.
+    assert len(route) == 1 and graph.link_is_shore[route[0]]
+    assert graph.links[route[0]].length == pytest.approx(0.2)
+    pr, kept = coarse_route(graph, route)
+    assert kept == [0]
+    assert float(np.hypot(*(pr.p1[0] - pr.p0[0]))) == pytest.approx(2.0)
     best = snell(start, goal, speeds.land_speed, speeds.water_speed) + speeds.crossing_time
     for g0 in (None, [0.0], [1.0], [0.123]):
         _, t = optimise_gammas(pr, g0)
