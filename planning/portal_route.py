@@ -194,15 +194,17 @@ def _project(point: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> float:
 
 
 def crossed_portals(graph: TerrainGraph, path: np.ndarray) -> tuple[list[int], list[float]]:
-    """The portals a walk meets, in order, and its Gamma on each (consecutive repeats once).
+    """The network-graph portals a walk meets, in order, and its Gamma on each.
 
-    Where the walk passes through a point shared by several portals (a corner) they
-    are listed in index order.
+    The chords that cut the pieces into strips are left out (they are not nodes of
+    the network graph); consecutive repeats are listed once; where the walk passes
+    through a point shared by several portals (a corner) they are listed in index order.
     """
     path = np.asarray(path, dtype=float)
     p0 = np.array([link.p0 for link in graph.links], dtype=float).reshape(-1, 2)
     p1 = np.array([link.p1 for link in graph.links], dtype=float).reshape(-1, 2)
     e = p1 - p0
+    chord = graph.link_is_chord or (False,) * len(graph.links)
     scale = max(1.0, float(np.max(np.abs(path))))
     tol = 1e-9 * scale
     hits: list[tuple[float, int, float]] = []
@@ -219,6 +221,8 @@ def crossed_portals(graph: TerrainGraph, path: np.ndarray) -> tuple[list[int], l
             & (t >= -tol / max(length, tol)) & (t <= 1 + tol / max(length, tol)) \
             & (g >= -tol / lengths) & (g <= 1 + tol / lengths)
         for k in np.flatnonzero(ok):
+            if chord[k]:
+                continue
             hits.append((s + min(1.0, max(0.0, float(t[k]))), int(k),
                          min(1.0, max(0.0, float(g[k])))))
     hits.sort(key=lambda h: (round(h[0] / 1e-9), h[1]))

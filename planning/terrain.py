@@ -19,11 +19,12 @@ piece lies in one terrain:
    ``SHORE_SPACING_FRACTION`` = 0.1 x the map's larger side) is divided into
    equal parts, and the land and water pieces on its two sides are cut across,
    perpendicular to it, at the division points (:func:`shore_chords`; noded and
-   polygonised again, so the strips stay convex and terrain-pure). The swim then
-   leaves from one land strip and lands on another. The uncut pieces are kept
-   (``parents``): the colonies' post-step polishes through them
+   polygonised again, so the strips stay convex and terrain-pure). gcs, over the
+   strips, can then leave from one land strip and land on another. The uncut
+   pieces are kept (``parents``): the network graph below runs over them, and the
+   colonies' post-step polishes through them
    (:func:`planning.portal_route.coarse_route`). A re-entry whose two shore
-   points lie within one strip (closer than the spacing) is still missed.
+   points lie within one part of the divided shore is still missed.
 4. The *portals* are the segments two pieces share: pieces of MAKLINK links,
    pieces of shoreline, the diagonals of step 2 and the chords of step 3. A path
    through the pieces crosses one portal from each piece into the next, so the
@@ -31,12 +32,15 @@ piece lies in one terrain:
    point per portal).
 
 The result is a :class:`TerrainGraph`, a :class:`planning.maklink.MaklinkGraph`
-whose ``links`` are the portals and ``cells`` the pieces, so every planner over
-the MAKLINK graph runs on it unchanged. Its network graph joins portal midpoints
-(then S and T) that bound a common piece, with edge weights the travel time [s]
-inside the piece plus half the crossing time at each shoreline end. Any segment
-between two points on the boundary of one piece lies in that convex piece, so in
-one terrain and in free space.
+whose ``links`` are the portals and ``cells`` the pieces (strips included), so
+every planner over the MAKLINK graph runs on it unchanged. Its network graph
+joins the midpoints of the portals (then S and T) that bound a common *parent*
+piece, with edge weights the travel time [s] inside it plus half the crossing
+time at each shoreline end; the chords of step 3 are not nodes (they would pull
+midpoint paths across the strips), but the divided shoreline is, so a route can
+leave a parent through one part of the shore and come back through another. Any
+segment between two points on the boundary of one parent lies in that convex
+piece, so in one terrain and in free space.
 """
 
 from __future__ import annotations
