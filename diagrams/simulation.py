@@ -231,16 +231,24 @@ class SimulationResult:
 def signed_clearance(spec: MapSpec, xy: np.ndarray, radius: float) -> np.ndarray:
     """Distance [m] from each disc of ``radius`` [m] at xy (K x 2) to the nearest real obstacle
     or wall; negative when they overlap (by the depth of the overlap)."""
+    return signed_clearances(spec, xy, (radius,))[0]
+
+
+def signed_clearances(spec: MapSpec, xy: np.ndarray, radii) -> list[np.ndarray]:
+    """:func:`signed_clearance` for several radii [m] from one pass over the obstacles
+    (prepared polygons, ``contains_xy``: the same values as one call per radius)."""
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
     points = shapely.points(xy)
     workspace = box(*spec.bounds)
     d = shapely.distance(workspace.exterior, points)
-    d = np.where(shapely.contains(workspace, points), d, -d)
+    d = np.where(shapely.contains_xy(workspace, xy[:, 0], xy[:, 1]), d, -d)
     for vertices in spec.obstacles:
         polygon = Polygon(vertices)
+        shapely.prepare(polygon)
         e = shapely.distance(polygon.exterior, points)
-        e = np.where(shapely.contains(polygon, points), -e, e)
+        e = np.where(shapely.contains_xy(polygon, xy[:, 0], xy[:, 1]), -e, e)
         d = np.minimum(d, e)
-    return d - radius
+    return [d - radius for radius in radii]
 
 
 def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> SimulationResult:
@@ -327,8 +335,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
     time_to_goal = (float(t[reached_rows[0]]) if len(reached_rows) else sim_time) if reached \
         else None
     path_xy = np.vstack([xy, final_xy])
-    clearance = signed_clearance(spec, path_xy, spec.robot_radius)
-    hull_clearance = float(np.min(signed_clearance(spec, path_xy, s.plant.sphere.radius)))
+    clearance, hull = signed_clearances(spec, path_xy, (spec.robot_radius, s.plant.sphere.radius))
+    hull_clearance = float(np.min(hull))
     cross_track = cross_track_distance(waypoints, xy)
     # Saturation: the share of controller ticks (log samples up to the goal) in which a
     # commanded jet is at T_max.

@@ -96,3 +96,29 @@ def test_the_original_textbook_map_cannot_take_the_hull():
         plan(a.with_changes(robot_radius=0.15, free_links=None), "visibility")
     scaled = plan(b.with_changes(robot_radius=0.17, free_links=None), "visibility").length
     assert 2 * 1.6837 < scaled < 2 * 1.6837 * 1.1
+
+
+def test_one_pass_for_two_radii_gives_each_radius_values():
+    # signed_clearances (prepared polygons, contains_xy) against shapely's plain
+    # contains/distance per point, on points inside, outside, on edges and corners.
+    from diagrams.simulation import signed_clearances
+
+    spec = parse_map({"bounds": [0, 0, 4, 4], "start": [0.5, 0.5], "goal": [3.5, 3.5],
+                      "obstacles": [[[1, 1], [2, 1], [2, 2], [1, 2]],
+                                    [[2.5, 2.5], [3.5, 2.6], [3.0, 3.4]]]})
+    rng = np.random.default_rng(3)
+    xy = np.vstack([rng.uniform(-0.5, 4.5, size=(400, 2)),
+                    [[1, 1], [1.5, 1], [2, 2], [0, 2], [4, 4], [3.0, 3.4]]])
+    a, b = signed_clearances(spec, xy, (0.0, 0.14))
+    from shapely.geometry import Point, Polygon, box
+
+    walls = box(0, 0, 4, 4)
+    for k, (x, y) in enumerate(xy):
+        p = Point(x, y)
+        best = walls.exterior.distance(p) * (1 if walls.contains(p) else -1)
+        for vertices in spec.obstacles:
+            polygon = Polygon(vertices)
+            e = polygon.exterior.distance(p) * (-1 if polygon.contains(p) else 1)
+            best = min(best, e)
+        assert a[k] == pytest.approx(best, abs=1e-12) and b[k] == pytest.approx(best - 0.14,
+                                                                               abs=1e-12)
