@@ -287,8 +287,10 @@ def _land_plant(section, build: BuildContext):
 
 
 def _has_current(build: BuildContext) -> bool:
-    """False when the scenario's current kind is ``none`` (still water)."""
-    return build.scenario.current.kind != "none"
+    """False when the scenario's current kind is the built-in ``none`` (still water; a
+    ``none`` replaced with ``register_current(..., replace=True)`` may make a current)."""
+    return (build.scenario.current.kind != "none"
+            or _REGISTRIES["current"].get("none") is not _no_current)
 
 
 def _amphibious_plant(section, build: BuildContext):

@@ -229,13 +229,14 @@ def alpha_beta_step(estimate, measured, valid: bool, dt: float, alpha: float, be
 
 
 def corner_cosine(waypoints, index: int) -> float | None:
-    """Cosine of the turn at inner waypoint ``index``; None next to a zero-length segment."""
+    """Cosine of the turn at inner waypoint ``index``; None next to a zero-length segment
+    (or between two so short that the product of their lengths underflows to 0)."""
     (x0, y0), (x1, y1), (x2, y2) = waypoints[index - 1], waypoints[index], waypoints[index + 1]
     ax, ay, bx, by = x1 - x0, y1 - y0, x2 - x1, y2 - y1
-    na, nb = math.hypot(ax, ay), math.hypot(bx, by)
-    if na == 0 or nb == 0:
+    lengths = math.hypot(ax, ay) * math.hypot(bx, by)
+    if lengths == 0:
         return None
-    return (ax * bx + ay * by) / (na * nb)
+    return (ax * bx + ay * by) / lengths
 
 
 def corner_cosines(waypoints) -> list[float | None]:

@@ -1,0 +1,121 @@
+"""Issue 13 (simulation speed), independent tester: the fast closed loop against its references.
+
+The still-water plants (no current ports) against the same plants with zero currents fed
+in, the symbolic NDI sensor against the Python one under odd rates and latencies, and the
+user paths around the current ports (a replaced ``none`` kind, the land warning).
+The full comparison with the code before issue 13 (d53f409, every shipped scenario and
+25 variants, all equal bit for bit) is in /work/notes/issue13_test.md; it needs that
+revision checked out, so it is not a test.
+"""
+
+import copy
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.common import RandomDistribution
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from diagrams import registry
+from diagrams.registry import register_current, register_plant, register_sensor
+from diagrams.scenario import load_scenario
+from diagrams.simulation import MakeSimulationDiagram, run
+from systems.ndi_sensor import NdiSensor
+from systems.symbolic_land_plant import SymbolicLandPlant
+from systems.symbolic_ndi_sensor import SymbolicNdiSensor
+from systems.symbolic_water_plant import SymbolicWaterPlant
+
+ROOT = Path(__file__).resolve().parents[2]
+WATER = ROOT / "scenarios" / "paper-textbook-water.yaml"
+LAND = ROOT / "scenarios" / "paper-experiment-land.yaml"
+
+
+@pytest.fixture(autouse=True)
+def clean_registries(monkeypatch):
+    """Kinds registered or replaced by a test disappear after it."""
+    monkeypatch.setattr(registry, "_REGISTRIES", copy.copy(
+        {slot: dict(r) for slot, r in registry._REGISTRIES.items()}))
+
+
+def _trajectory(path, overrides):
+    scenario, base = load_scenario(path, overrides)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return run(scenario=scenario, base_dir=base)
+
+
+@pytest.mark.parametrize("path, kind, make", [
+    (WATER, "water", lambda s, b: SymbolicWaterPlant(s.sphere, s.jets, b.start_pose,
+                                                     current=True)),
+    (LAND, "land", lambda s, b: SymbolicLandPlant(s.sphere, s.jets, s.land, b.start_pose,
+                                                  current=True))])
+def test_still_water_plant_runs_the_loop_as_the_plant_with_zero_current_inputs(path, kind,
+                                                                               make):
+    # The plant with current ports (fed zeros by MakeSimulationDiagram) is the reference:
+    # the still-water plant drops the ports and must give the same bits. (The kind itself
+    # is replaced: the controller's land parameters follow the kind's name.)
+    short = "{simulation_duration: 8.0, planner: {kind: dijkstra}}"
+    scenario, base = load_scenario(path, short)
+    assert not MakeSimulationDiagram(scenario, base).systems["plant"].HasInputPort("current")
+    fast = _trajectory(path, short)
+    register_plant(kind, make, replace=True)
+    assert MakeSimulationDiagram(scenario, base).systems["plant"].HasInputPort("current")
+    ported = _trajectory(path, short)
+    assert np.array_equal(fast.trajectory, ported.trajectory, equal_nan=True)
+    assert fast.trajectory[-1, 4] != 0.0  # it moved
+
+
+def _python_ndi(section, build):
+    sensor = NdiSensor(section.ndi)
+    build.feed_random(sensor.get_noise_input_port(), RandomDistribution.kGaussian,
+                      section.ndi.period, "sensor_noise")
+    build.feed_random(sensor.get_dropout_input_port(), RandomDistribution.kUniform,
+                      section.ndi.period, "sensor_dropout")
+    return sensor
+
+
+@pytest.mark.parametrize("ndi", ["{latency: 0.0}", "{rate: 7.0, latency: 0.1}",
+                                 "{rate: 120.0, latency: 0.0083, heading_rms_deg: 0.0}"])
+def test_symbolic_sensor_closes_the_loop_as_the_python_sensor(ndi):
+    register_sensor("ndi-python", _python_ndi)
+    short = "{simulation_duration: 6.0, planner: {kind: dijkstra}, sensor: {kind: %s, ndi: %s}}"
+    scenario, base = load_scenario(WATER, short % ("ndi", ndi))
+    assert isinstance(MakeSimulationDiagram(scenario, base).systems["sensor"],
+                      SymbolicNdiSensor)
+    fast = _trajectory(WATER, short % ("ndi", ndi))
+    slow = _trajectory(WATER, short % ("ndi-python", ndi))
+    assert np.array_equal(fast.trajectory, slow.trajectory, equal_nan=True)
+    assert np.nanmax(np.abs(fast.trajectory[:, 7] - fast.trajectory[:, 1])) > 0  # noisy
+
+
+def _steady_current(section, build):
+    builder = DiagramBuilder()
+    source = builder.AddSystem(ConstantVectorSource(np.array([0.0, 0.02])))  # +y, 2 cm/s
+    builder.ExportOutput(source.get_output_port(0), "velocity")
+    return builder.Build()
+
+
+def test_a_replaced_none_current_kind_still_reaches_the_plant():
+    # register_current(..., replace=True) may replace the built-in "none"; before issue 13
+    # the water plant then drifted in that current. The still-water plant (no current
+    # ports) must only be built for the built-in still water.
+    short = "{simulation_duration: 3.0, planner: {kind: dijkstra}}"
+    still = _trajectory(WATER, short)
+    register_current("none", _steady_current, replace=True)
+    scenario, base = load_scenario(WATER, short)
+    assert MakeSimulationDiagram(scenario, base).systems["plant"].HasInputPort("current")
+    drifting = _trajectory(WATER, short)
+    # pushed along +y (6 cm in 3 s if uncorrected; the controller takes most of it back)
+    assert drifting.trajectory[-1, 2] - still.trajectory[-1, 2] > 0.004
+
+
+def test_land_with_a_current_still_warns_and_connects_it():
+    scenario, base = load_scenario(LAND, "{current: {kind: constant, speed: 0.02}}")
+    with pytest.warns(UserWarning, match="the land plant ignores the water current"):
+        built = MakeSimulationDiagram(scenario, base)
+    plant = built.systems["plant"]
+    assert plant.HasInputPort("current") and plant.HasInputPort("current_acceleration")
+    still, _ = load_scenario(LAND)
+    assert not MakeSimulationDiagram(still, base).systems["plant"].HasInputPort("current")
