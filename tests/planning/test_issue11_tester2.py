@@ -319,3 +319,39 @@ def test_plan_cli_json_on_a_water_map_matches_the_cost_model(tmp_path):
     assert data["crossings"] == changes
     assert data["travel_time_s"] == pytest.approx(hand + 7 * changes, rel=1e-5)
     assert data["length"] == pytest.approx(line.length, rel=1e-12)
+
+
+# ----------------------------------------------------------------- the shore-stretch convention
+
+BEACH = _map([[(0, 5), (10, 5), (10, 10), (0, 10)]], (1, 4), (9, 4))
+ALONG = [(1, 4), (1, 5), (9, 5), (9, 4)]  # 1 m up to the shore, 8 m along it, 1 m back [m]
+# rel 1e-6: the last 1e-6 m before the shore is in the shore band (SHORE_TOLERANCE)
+
+
+@pytest.mark.parametrize("crossing, time_s, crossings", [
+    (3.0, 2 / 0.05 + 8 / 0.10 + 2 * 3.0, 2),   # swimming the 8 m saves 80 s > 6 s
+    (39.9, 2 / 0.05 + 8 / 0.10 + 2 * 39.9, 2),  # saves 80 s > 79.8 s: still swum
+    (40.1, 10 / 0.05, 0),                      # 80.2 s of crossings: walked
+])
+def test_a_stretch_along_the_shore_between_two_land_stretches(crossing, time_s, crossings):
+    cost = TravelCost.for_map(BEACH, RobotSpeeds(0.05, 0.10, crossing))
+    assert cost.path_time(ALONG) == pytest.approx(time_s, rel=1e-6)
+    assert cost.crossings(ALONG) == crossings
+
+
+def test_a_stretch_along_the_shore_between_two_water_stretches_with_land_faster():
+    water_path = [(1, 6), (1, 5), (9, 5), (9, 6)]  # 1 m down, 8 m along, 1 m up, in water
+    for crossing, time_s, crossings in ((3.0, 2 / 0.05 + 8 / 0.10 + 6.0, 2), (50.0, 10 / 0.05, 0)):
+        cost = TravelCost.for_map(BEACH, RobotSpeeds(0.10, 0.05, crossing))
+        assert cost.path_time(water_path) == pytest.approx(time_s, rel=1e-6)
+        assert cost.crossings(water_path) == crossings
+
+
+def test_a_shore_stretch_then_inland_moves_at_the_faster_speed_with_one_crossing():
+    cost = TravelCost.for_map(BEACH, SPEEDS)
+    path = [(1, 5), (9, 5), (9, 4)]  # start on the shore, 8 m along it, 1 m inland
+    assert cost.path_time(path) == pytest.approx(8 / 0.10 + 3.0 + 1 / 0.05, rel=1e-6)
+    assert cost.crossings(path) == 1
+    # alone (the whole path on the shoreline): the faster speed, no crossing
+    assert cost.path_time([(1, 5), (9, 5)]) == pytest.approx(8 / 0.10, rel=1e-6)
+    assert cost.crossings([(1, 5), (9, 5)]) == 0
