@@ -157,10 +157,11 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
             warnings.warn(f"scenario {s.name or '(unnamed)'}: current.kind is {s.current.kind!r} "
                           "but the land plant ignores the water current", stacklevel=2)
     # A steady current: zero into the current ports left open, for a plant that needs
-    # them connected (a symbolic one: REQUIRES_CURRENT_INPUTS). The Python plants test
-    # their optional ports and use zeros themselves, without evaluating a source each call.
+    # them connected (a symbolic one, or any plant kind that does not say otherwise:
+    # REQUIRES_CURRENT_INPUTS defaults to True). Our Python plants (PlanarPlant: False)
+    # test their optional ports and use zeros themselves, without evaluating a source.
     for name, source in (("current", "still_water"), ("current_acceleration", "steady_current")):
-        if getattr(plant, "REQUIRES_CURRENT_INPUTS", False) and plant.HasInputPort(name) \
+        if getattr(plant, "REQUIRES_CURRENT_INPUTS", True) and plant.HasInputPort(name) \
                 and not builder.IsConnectedOrExported(plant.GetInputPort(name)):
             zero = add(source, ConstantVectorSource(np.zeros(plant.GetInputPort(name).size())))
             builder.Connect(zero.get_output_port(0), plant.GetInputPort(name))

@@ -32,6 +32,11 @@ class PlanarPlant(LeafSystem):
         initial_pose: default (x, y, psi) [m, m, rad]; every other state starts at 0.
     """
 
+    #: The current ports are optional: the plant tests HasValue and uses zeros itself, so
+    #: MakeSimulationDiagram feeds no zero sources into them (a plant kind without this
+    #: attribute gets them).
+    REQUIRES_CURRENT_INPUTS = False
+
     def __init__(self, num_states: int, initial_pose=(0.0, 0.0, 0.0)):
         super().__init__()
         self._num_states = num_states

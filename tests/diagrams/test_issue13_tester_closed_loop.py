@@ -119,3 +119,45 @@ def test_land_with_a_current_still_warns_and_connects_it():
     assert plant.HasInputPort("current") and plant.HasInputPort("current_acceleration")
     still, _ = load_scenario(LAND)
     assert not MakeSimulationDiagram(still, base).systems["plant"].HasInputPort("current")
+
+
+class _PlantThatReadsItsCurrent:
+    """A user's plant kind (not one of ours) whose current port must be connected: its
+    derivatives Eval the port without testing HasValue. Built lazily (a LeafSystem)."""
+
+    @staticmethod
+    def make(section, build):
+        from pydrake.systems.framework import LeafSystem
+
+        class Drifter(LeafSystem):
+            def __init__(self):
+                super().__init__()
+                self._x = self.DeclareContinuousState(6)
+                self._jets = self.DeclareVectorInputPort("jet_thrusts", 4)
+                self._current = self.DeclareVectorInputPort("current", 2)
+                self.DeclareStateOutputPort("state", self._x)
+
+            def DoCalcTimeDerivatives(self, context, derivatives):
+                x = context.get_continuous_state_vector().CopyToVector()
+                c = self._current.Eval(context)  # (no HasValue: it needs a feed)
+                push = 0.1 * float(np.sum(self._jets.Eval(context)))
+                derivatives.get_mutable_vector().SetFromVector(
+                    [x[3] + c[0], x[4] + c[1], 0.0, push - x[3], -x[4], 0.0])
+
+            def set_pose(self, context, pose):
+                context.SetContinuousState([*pose, 0.0, 0.0, 0.0])
+
+        return Drifter()
+
+
+def test_a_users_plant_kind_with_a_current_port_still_gets_zeros_in_still_water():
+    # Before issue 13 MakeSimulationDiagram fed zeros into any open current port; since
+    # REQUIRES_CURRENT_INPUTS only our symbolic plants got them, and a user's plant kind
+    # that reads its port stopped with a Drake error ("InputPort::Eval(): required
+    # InputPort[1] (current) ... is not connected"). Only plants that say they test their
+    # optional ports (ours: REQUIRES_CURRENT_INPUTS = False) may go without.
+    register_plant("drifter", _PlantThatReadsItsCurrent.make)
+    result = _trajectory(WATER, "{simulation_duration: 1.0, planner: {kind: dijkstra}, "
+                                "plant: {kind: drifter}}")
+    assert result.trajectory[-1, 0] == pytest.approx(1.0)
+    assert result.trajectory[-1, 1] != result.trajectory[0, 1]  # the jets pushed it
