@@ -268,7 +268,24 @@ def _planner(graph: MaklinkGraph, options: dict) -> tuple[np.ndarray, float, lis
             raise PlanningError(f"{name}: expected a whole number in 0..1000, got {value!r}")
     if options.get("max_rounded_paths", 1) < 1:
         raise PlanningError("max_rounded_paths: must be >= 1")
-    return plan_gcs(graph, **options)
+    path, cost, links = plan_gcs(graph, **options)
+    travel = getattr(graph, "cost", None)
+    if travel is not None and not travel.uniform and len(path) > 2:
+        # On a map with water the rounded path can cross a shore at a strip's corner
+        # rather than where Snell's law says (the relaxation is not tight there): move it
+        # to the exact fastest walk through the same pieces (the colonies' post-step,
+        # planning.portal_route.polish_walk), keeping the faster of the two. A path
+        # through a corner of several portals may not spell out a chain of pieces; it
+        # is kept as the solver rounded it.
+        from planning.portal_route import crossed_portals, polish_walk
+
+        route, gammas = crossed_portals(graph, path)
+        nodes = [graph.start_node, *route, graph.goal_node]
+        if all(graph.node_parents(a) & graph.node_parents(b) for a, b in zip(nodes, nodes[1:])):
+            walk = polish_walk(graph, route, gammas)
+            if walk.polished:
+                path, cost, links = walk.path, walk.travel_time_s, list(walk.route)
+    return path, cost, links
 
 
 register_planner("gcs", _planner)

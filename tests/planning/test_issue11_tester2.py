@@ -52,11 +52,8 @@ def _snell(start, goal, shore_y, v_start, v_goal):
 
 SNELL_CASES = [(vl, vw, gx) for vl, vw in [(0.05, 0.10), (0.10, 0.05), (0.02, 0.20), (0.08, 0.10)]
                for gx in (9.0, 5.0, 3.0)]
-GCS_ROUNDING = pytest.mark.xfail(strict=True, reason="issue 11 (after main 2cbe316, network graph "
-                                 "over the uncut pieces): gcs's default rounding (10 paths) takes "
-                                 "a path through a strip-chord vertex on the shore (crossing at x = 3 "
-                                 "exactly): +7.9e-4 on this Snell case, +0.28 % on the river; "
-                                 "max_rounded_paths 50 is exact")
+# (gcs on SNELL_CASES (0.08, 0.10, 9.0) and the river at 3 s crossings were strict xfails:
+# the rounded path crossed at a strip corner, +7.9e-4 and +0.28 %; fixed by gcs's post-step.)
 
 
 def _snell_case(land, water, goal_x):
@@ -77,7 +74,7 @@ def test_snell_many_angles_and_speed_ratios_improved_aco(land, water, goal_x):
 
 
 @pytest.mark.parametrize("land, water, goal_x", [
-    pytest.param(*case, marks=GCS_ROUNDING) if case == (0.08, 0.10, 9.0) else case
+    case
     for case in SNELL_CASES])
 def test_snell_many_angles_and_speed_ratios_gcs(land, water, goal_x):
     _gcs()
@@ -193,7 +190,7 @@ def test_crossing_a_river_with_two_parallel_shorelines_colonies(crossing):
         assert abs(result.travel_time_s / best - 1) <= 3e-2, planner
 
 
-@pytest.mark.parametrize("crossing", [pytest.param(3.0, marks=GCS_ROUNDING), 1e4])
+@pytest.mark.parametrize("crossing", [3.0, 1e4])
 def test_crossing_a_river_with_two_parallel_shorelines_gcs(crossing):
     _gcs()
     cost = TravelCost.for_map(RIVER, RobotSpeeds(0.05, 0.10, crossing))
