@@ -301,14 +301,24 @@ def _amphibious_plant(section, build: BuildContext):
 def _ndi_sensor(section, build: BuildContext):
     # Without dropouts the sensor is Drake primitives only (the same samples, in C++;
     # tested against NdiSensor); dropouts and occlusion zones need the Python NdiSensor.
-    symbolic = SymbolicNdiSensor.supports(section.ndi)
-    sensor = SymbolicNdiSensor(section.ndi) if symbolic else NdiSensor(section.ndi)
+    if not SymbolicNdiSensor.supports(section.ndi):
+        return _python_ndi_sensor(section, build)
+    sensor = SymbolicNdiSensor(section.ndi)
+    build.feed_random(sensor.get_noise_input_port(), RandomDistribution.kGaussian,
+                      section.ndi.period, "sensor_noise")
+    return sensor
+
+
+def _python_ndi_sensor(section, build: BuildContext):
+    # Kind ndi-python: the Python NdiSensor for every parameter set (the reference of the
+    # symbolic one; the same samples where both apply). Its dropout draws come from a
+    # source added after the noise's, so the same seed gives the same noise as ndi.
+    sensor = NdiSensor(section.ndi)
     period = section.ndi.period
     build.feed_random(sensor.get_noise_input_port(), RandomDistribution.kGaussian, period,
                       "sensor_noise")
-    if not symbolic:  # (drawn after the noise: the same seed gives the same noise)
-        build.feed_random(sensor.get_dropout_input_port(), RandomDistribution.kUniform, period,
-                          "sensor_dropout")
+    build.feed_random(sensor.get_dropout_input_port(), RandomDistribution.kUniform, period,
+                      "sensor_dropout")
     return sensor
 
 
@@ -342,6 +352,7 @@ register_plant("water", _water_plant)
 register_plant("land", _land_plant)
 register_plant("amphibious", _amphibious_plant)
 register_sensor("ndi", _ndi_sensor)
+register_sensor("ndi-python", _python_ndi_sensor)
 register_sensor("ideal", _ideal_sensor)
 register_controller("los", _los_controller)
 register_current("none", _no_current)

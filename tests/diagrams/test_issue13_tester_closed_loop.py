@@ -14,15 +14,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pydrake.common import RandomDistribution
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from diagrams import registry
-from diagrams.registry import register_current, register_plant, register_sensor
+from diagrams.registry import register_current, register_plant
 from diagrams.scenario import load_scenario
 from diagrams.simulation import MakeSimulationDiagram, run
-from systems.ndi_sensor import NdiSensor
 from systems.symbolic_land_plant import SymbolicLandPlant
 from systems.symbolic_ndi_sensor import SymbolicNdiSensor
 from systems.symbolic_water_plant import SymbolicWaterPlant
@@ -67,19 +65,9 @@ def test_still_water_plant_runs_the_loop_as_the_plant_with_zero_current_inputs(p
     assert fast.trajectory[-1, 4] != 0.0  # it moved
 
 
-def _python_ndi(section, build):
-    sensor = NdiSensor(section.ndi)
-    build.feed_random(sensor.get_noise_input_port(), RandomDistribution.kGaussian,
-                      section.ndi.period, "sensor_noise")
-    build.feed_random(sensor.get_dropout_input_port(), RandomDistribution.kUniform,
-                      section.ndi.period, "sensor_dropout")
-    return sensor
-
-
 @pytest.mark.parametrize("ndi", ["{latency: 0.0}", "{rate: 7.0, latency: 0.1}",
                                  "{rate: 120.0, latency: 0.0083, heading_rms_deg: 0.0}"])
 def test_symbolic_sensor_closes_the_loop_as_the_python_sensor(ndi):
-    register_sensor("ndi-python", _python_ndi)
     short = "{simulation_duration: 6.0, planner: {kind: dijkstra}, sensor: {kind: %s, ndi: %s}}"
     scenario, base = load_scenario(WATER, short % ("ndi", ndi))
     assert isinstance(MakeSimulationDiagram(scenario, base).systems["sensor"],

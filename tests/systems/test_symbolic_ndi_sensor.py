@@ -7,7 +7,6 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, RandomSource, Sine
 
-from diagrams.registry import register_sensor
 from diagrams.scenario import load_scenario
 from diagrams.simulation import MakeSimulationDiagram, run
 from systems.ndi_sensor import NdiParameters, NdiSensor, delivered_sample, noisy_pose
@@ -81,9 +80,8 @@ def test_it_gives_the_python_sensors_samples_to_the_last_bit():
 
 
 def test_a_closed_loop_run_is_the_same_with_either_sensor():
-    # The registry builds SymbolicNdiSensor for the paper run; the Python sensor under
-    # another kind name must give the same trajectory, bit for bit.
-    register_sensor("ndi-python", _python_ndi, replace=True)
+    # The registry builds SymbolicNdiSensor for the paper run; the Python sensor (kind
+    # ndi-python) must give the same trajectory, bit for bit.
     path = SCENARIOS / "paper-textbook-water.yaml"
     fast, base = load_scenario(path, "{simulation_duration: 6.0}")
     slow, _ = load_scenario(path, "{simulation_duration: 6.0, sensor: {kind: ndi-python}}")
@@ -91,15 +89,6 @@ def test_a_closed_loop_run_is_the_same_with_either_sensor():
     assert isinstance(MakeSimulationDiagram(slow, base).systems["sensor"], NdiSensor)
     a, b = run(scenario=fast, base_dir=base), run(scenario=slow, base_dir=base)
     assert np.array_equal(a.trajectory, b.trajectory, equal_nan=True)
-
-
-def _python_ndi(section, build):
-    sensor = NdiSensor(section.ndi)
-    build.feed_random(sensor.get_noise_input_port(), RandomDistribution.kGaussian,
-                      section.ndi.period, "sensor_noise")
-    build.feed_random(sensor.get_dropout_input_port(), RandomDistribution.kUniform,
-                      section.ndi.period, "sensor_dropout")
-    return sensor
 
 
 @pytest.mark.parametrize("field, value, words", [
