@@ -180,7 +180,12 @@ def shared_segment(a: Polygon, b: Polygon) -> tuple[np.ndarray, np.ndarray] | No
     parts = _lines(common)
     if not parts:
         return None
-    coords = np.vstack([np.asarray(g.coords) for g in parts])
+    return segment_ends(np.vstack([np.asarray(g.coords) for g in parts]))
+
+
+def segment_ends(coords: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The two extreme points of collinear points (the pieces of a shared edge), or None
+    when they are closer than the geometry tolerance."""
     direction = coords[-1] - coords[0]
     if np.allclose(direction, 0):
         direction = coords[1] - coords[0]
@@ -313,13 +318,10 @@ def build_terrain_graph(graph: MaklinkGraph, cost: TravelCost,
     link_cells: list[tuple[int, ...]] = []
     is_shore: list[bool] = []
     for (i, j), coords in sorted(shared.items()):
-        direction = coords[-1] - coords[0]
-        if np.allclose(direction, 0):
-            direction = coords[1] - coords[0]
-        t = (coords - coords[0]) @ direction
-        p0, p1 = coords[int(np.argmin(t))], coords[int(np.argmax(t))]
-        if np.linalg.norm(p1 - p0) <= GEOMETRY_TOLERANCE:
+        ends = segment_ends(coords)
+        if ends is None:
             continue
+        p0, p1 = ends
         portals.append(FreeLink(tuple(map(float, p0)), tuple(map(float, p1))))
         link_cells.append((i, j))
         is_shore.append(in_water[i] != in_water[j])
