@@ -131,21 +131,18 @@ class JetAllocator:
         return [a0 * w0 + b0 * w1 + c0 * w2, a1 * w0 + b1 * w1 + c1 * w2,
                 a2 * w0 + b2 * w1 + c2 * w2, a3 * w0 + b3 * w1 + c3 * w2]
 
-    def _largest_fraction(self, a, b, t_max: float) -> tuple[float, float, float]:
-        """(lambda*, mu_low, mu_high): the largest lambda in [0, 1] for which some mu keeps
-        every a_i + lambda b_i + mu n_i in [0, t_max] (lambda = 0 must be feasible), and
-        the interval of such mu at lambda*."""
-        # mu >= p + q lambda for each (p, q) of lows, mu <= P + Q lambda for each of highs
-        # (plain loops instead of min/max over generators: the same floats, faster).
-        ps, qs, big_ps, big_qs = [], [], [], []
+    def _mu_lines(self, a, b, t_max: float):
+        """The bounds on mu of each jet that moves it, mu >= lows_i + q_i lambda and
+        mu <= highs_i + q_i lambda, and the bound on lambda from the jets that do not:
+        (lows, highs, qs, lambda bound)."""
+        lows, highs, qs = [], [], []
         best = 1.0
         for ai, bi, ni in zip(a, b, self.null):
             if abs(ni) > 1e-12:
-                q, zero, full = -bi / ni, -ai / ni, (t_max - ai) / ni
-                ps.append(full if ni < 0 else zero)
-                big_ps.append(zero if ni < 0 else full)
-                qs.append(q)
-                big_qs.append(q)
+                zero, full = -ai / ni, (t_max - ai) / ni
+                lows.append(full if ni < 0 else zero)
+                highs.append(zero if ni < 0 else full)
+                qs.append(-bi / ni)
             elif bi > 1e-15:
                 ratio = (t_max - ai) / bi
                 if ratio < best:
@@ -154,9 +151,19 @@ class JetAllocator:
                 ratio = -ai / bi
                 if ratio < best:
                     best = ratio
-        highs = list(zip(big_ps, big_qs))
-        for p, q in zip(ps, qs):
-            for big_p, big_q in highs:
+        return lows, highs, qs, best
+
+    def _largest_fraction(self, a, b, t_max: float, lines=None
+                          ) -> tuple[float, float, float]:
+        """(lambda*, mu_low, mu_high): the largest lambda in [0, 1] for which some mu keeps
+        every a_i + lambda b_i + mu n_i in [0, t_max] (lambda = 0 must be feasible), and
+        the interval of such mu at lambda*. ``lines``: :meth:`_mu_lines` of a, b, t_max
+        when already computed. (Plain loops instead of min/max over generators: the same
+        floats, faster.)"""
+        lows, highs, qs, best = self._mu_lines(a, b, t_max) if lines is None else lines
+        upper = list(zip(highs, qs))
+        for p, q in zip(lows, qs):
+            for big_p, big_q in upper:
                 if q - big_q > 1e-15:
                     ratio = (big_p - p) / (q - big_q)
                     if ratio < best:
@@ -164,11 +171,11 @@ class JetAllocator:
         if 0.0 > best:
             best = 0.0
         mu_low, mu_high = -math.inf, math.inf
-        for k, (p, q) in enumerate(zip(ps, qs)):
+        for k, (p, q) in enumerate(zip(lows, qs)):
             value = p + q * best
             if k == 0 or value > mu_low:
                 mu_low = value
-        for k, (p, q) in enumerate(highs):
+        for k, (p, q) in enumerate(upper):
             value = p + q * best
             if k == 0 or value < mu_high:
                 mu_high = value
@@ -228,6 +235,7 @@ class JetAllocator:
         a = [s * t0, s * t1, s * t2, s * t3]
         b = self._particular(x, y, 0.0)
         null = self.null
+        lines = self._mu_lines(a, b, 1.0)
         if shortcut and self._every_jet_moves_mu:
             # The common case first: the whole request fits (lambda = 1), i.e. every lower
             # bound on mu is below every upper bound. With this margin each of the LP's
@@ -235,18 +243,12 @@ class JetAllocator:
             # floats: q * 1.0 = q); tests/systems/test_allocation_fast.py checks it.
             # (Conditional expressions for min and max: the same results, as the builtins
             # keep the first of equal values, without a call.)
-            mu_low = mu_high = None
-            for ai, bi, ni in zip(a, b, null):
-                q = -bi / ni
-                if ni > 0:
-                    low, high = -ai / ni + q, (1.0 - ai) / ni + q
-                else:
-                    low, high = (1.0 - ai) / ni + q, -ai / ni + q
-                if mu_low is None:
-                    mu_low, mu_high = low, high
-                else:
-                    mu_low = low if low > mu_low else mu_low
-                    mu_high = high if high < mu_high else mu_high
+            lows, highs, qs, _ = lines
+            mu_low, mu_high = lows[0] + qs[0], highs[0] + qs[0]
+            for low, high, q in zip(lows, highs, qs):
+                low, high = low + q, high + q
+                mu_low = low if low > mu_low else mu_low
+                mu_high = high if high < mu_high else mu_high
             if mu_low + 1e-12 < mu_high:
                 mu = mu_low if mu_low > 0.0 else 0.0
                 mu = mu_high if mu_high < mu else mu
@@ -256,7 +258,7 @@ class JetAllocator:
                     value = 0.0 if 0.0 > value else value
                     thrusts.append((1.0 if 1.0 < value else value) * max_thrust)
                 return thrusts
-        lam, mu_low, mu_high = self._largest_fraction(a, b, 1.0)
+        lam, mu_low, mu_high = self._largest_fraction(a, b, 1.0, lines)
         mu = min(max(0.0, mu_low), mu_high) if mu_low <= mu_high else 0.5 * (mu_low + mu_high)
         return [min(max(ai + lam * bi + mu * ni, 0.0), 1.0) * max_thrust
                 for ai, bi, ni in zip(a, b, null)]
