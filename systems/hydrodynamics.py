@@ -151,12 +151,12 @@ def terminal_yaw_rate(p: SphereParameters, moment: float) -> float:
 
 def surge_drag(p: SphereParameters, speed: float) -> float:
     """Drag force [N] at a straight-line speed [m/s]: the surge feed-forward of the controller."""
-    return (p.linear_damping + p.quadratic_damping * abs(speed)) * speed
+    return surge_drag_function(p)(speed)
 
 
 def surge_drag_function(p: SphereParameters):
     """:func:`surge_drag` for one sphere, its coefficients computed once: speed [m/s] ->
-    drag [N], the same values (the controller calls it every tick)."""
+    drag [N] = (d_l + d_q |u|) u (the controller calls it every tick)."""
     linear, quadratic = p.linear_damping, p.quadratic_damping
 
     def drag(speed: float) -> float:

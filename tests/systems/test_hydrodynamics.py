@@ -180,10 +180,14 @@ def test_free_neutral_sphere_moves_with_an_oscillating_current():
     assert worst < 1e-6  # the swing is 0.08 m/s peak to peak
 
 
-def test_the_precomputed_surge_drag_gives_surge_drags_values():
+def test_the_precomputed_surge_drag_is_linear_plus_quadratic_drag():
     from systems.hydrodynamics import surge_drag, surge_drag_function
 
     p = SphereParameters()
     drag = surge_drag_function(p)
+    quadratic = 0.5 * p.water_density * p.drag_coefficient * math.pi * p.radius ** 2  # by hand
     for speed in np.concatenate([np.linspace(-0.5, 0.5, 101), [0.0, -0.0, 1e-300, 7.0]]):
-        assert drag(float(speed)) == surge_drag(p, float(speed))
+        u = float(speed)
+        expected = (p.linear_damping + quadratic * abs(u)) * u
+        assert drag(u) == pytest.approx(expected, rel=1e-15, abs=1e-300)
+        assert surge_drag(p, u) == drag(u)
