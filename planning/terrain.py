@@ -101,6 +101,13 @@ class TerrainGraph(MaklinkGraph):
         """True when a parent piece lies in water."""
         return self._parent_wet[parent]
 
+    def is_route(self, route: list[int]) -> bool:
+        """True when S, the portals of ``route`` (0-based) and T form a chain: each two
+        consecutive nodes bound a common parent piece (what :meth:`step_parent` needs)."""
+        nodes = [self.start_node, *route, self.goal_node]
+        return all(self.node_parents(a) & self.node_parents(b)
+                   for a, b in zip(nodes[:-1], nodes[1:]))
+
     def step_parent(self, i: int, j: int) -> int:
         """The parent piece a step between nodes i and j lies in (the fastest common one).
 

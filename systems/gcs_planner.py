@@ -280,8 +280,7 @@ def _planner(graph: MaklinkGraph, options: dict) -> tuple[np.ndarray, float, lis
         from planning.portal_route import crossed_portals, polish_walk
 
         route, gammas = crossed_portals(graph, path)
-        nodes = [graph.start_node, *route, graph.goal_node]
-        if all(graph.node_parents(a) & graph.node_parents(b) for a, b in zip(nodes, nodes[1:])):
+        if graph.is_route(route):
             walk = polish_walk(graph, route, gammas)
             if walk.polished:
                 path, cost, links = walk.path, walk.travel_time_s, list(walk.route)
