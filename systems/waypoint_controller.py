@@ -282,8 +282,8 @@ class WaypointController(LeafSystem):
                             dwell, course, u_d = 0.0, 0.0, 0.0
                         else:
                             upcoming = targets[count] if count < len(targets) else None
-                            index = advance_waypoint(path, index, position, radius, upcoming,
-                                         geometries)
+                            index = advance_waypoint(path, index, position, radius,
+                                                     upcoming, geometries)
             if course is None:
                 goal = path[-1]
                 distance = math.hypot(goal[0] - x, goal[1] - y)
