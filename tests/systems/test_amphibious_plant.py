@@ -152,37 +152,19 @@ def test_water_mode_uses_the_current_acceleration(connect_acceleration):
     # M nu_dot = (rho V + a) R^T dU_c/dt = M R^T dU_c/dt, so a sphere that starts with
     # the water keeps the water's velocity exactly. Without the acceleration input the
     # plant sees a steady current and the sphere lags the swing (0.08 m/s peak to peak).
-    from systems.water_current import CurrentParameters, WaterCurrent, current_velocity
+    from tests.systems.test_hydrodynamics import (
+        NEUTRAL_SPHERE,
+        worst_slip_in_an_oscillating_current,
+    )
 
-    sphere = SphereParameters(mass=1000 * 4 / 3 * math.pi * 0.14**3, drag_coefficient=0.0,
-                              linear_damping=1e-12)
-    flow = CurrentParameters(kind="sinusoidal", speed=0.05, direction_deg=30.0, amplitude=0.8,
-                             period=8.0)
-    builder = DiagramBuilder()
-    plant = builder.AddSystem(AmphibiousPlant(sphere, JetParameters(), LandParameters(),
-                                              AmphibiousParameters(), box(-50, -50, 50, 50),
-                                              (0.0, 0.0, 0.0)))
-    current = builder.AddSystem(WaterCurrent(flow))
-    builder.Connect(current.get_velocity_output_port(), plant.get_current_input_port())
-    if connect_acceleration:
-        builder.Connect(current.get_acceleration_output_port(),
-                        plant.get_current_acceleration_input_port())
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    context = simulator.get_mutable_context()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.get_jet_thrusts_input_port().FixValue(plant_context, np.zeros(4))
-    if not connect_acceleration:
-        plant.get_current_acceleration_input_port().FixValue(plant_context, np.zeros(2))
-    assert plant.mode(plant_context) == WATER
-    x = np.zeros(10)
-    x[3:5] = current_velocity(flow, 0.0)  # heading 0: body = world
-    plant_context.SetContinuousState(x)
-    worst = 0.0
-    for t in np.arange(0.5, 16.0 + 1e-9, 0.5):
-        simulator.AdvanceTo(t)
-        nu = plant_context.get_continuous_state_vector().CopyToVector()[3:5]
-        worst = max(worst, float(np.linalg.norm(nu - current_velocity(flow, t))))
+    plant = AmphibiousPlant(NEUTRAL_SPHERE, JetParameters(), LandParameters(),
+                            AmphibiousParameters(), box(-50, -50, 50, 50), (0.0, 0.0, 0.0))
+
+    def starts_in_water(plant_context):
+        assert plant.mode(plant_context) == WATER
+
+    worst, plant_context = worst_slip_in_an_oscillating_current(plant, connect_acceleration,
+                                                                starts_in_water)
     assert plant.crossings(plant_context) == 0
     if connect_acceleration:
         assert worst < 1e-6

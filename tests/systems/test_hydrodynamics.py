@@ -147,28 +147,40 @@ def test_accelerating_water_force_by_hand():
     assert np.allclose(b[1], nu_dot, atol=1e-15)
 
 
-def test_free_neutral_sphere_moves_with_an_oscillating_current():
-    # Jets off, (almost) no drag, m = rho V: M nu_dot = (rho V + a) dU_c/dt = M dU_c/dt, so
-    # a sphere that starts with the water keeps the water's velocity: relative velocity 0.
+#: A neutral sphere (m = rho V) with (almost) no drag: in an accelerating current
+#: M nu_dot = (rho V + a) dU_c/dt = M dU_c/dt, so starting with the water it keeps the
+#: water's velocity.
+NEUTRAL_SPHERE = SphereParameters(mass=1000 * 4 / 3 * math.pi * 0.14**3, drag_coefficient=0.0,
+                                  linear_damping=1e-12)
+
+
+def worst_slip_in_an_oscillating_current(plant, connect_acceleration=True, before=None):
+    """Largest |nu - U_c| [m/s] over 16 s of a plant (jets off, heading 0, starting with
+    the water) in a sinusoidal current whose acceleration reaches its
+    ``current_acceleration`` port only if ``connect_acceleration`` (else it reads zero).
+    ``before(plant_context)`` runs before the simulation. Returns (worst, plant_context)."""
     from pydrake.systems.framework import DiagramBuilder
 
     from systems.water_current import CurrentParameters, WaterCurrent, current_velocity
 
-    sphere = SphereParameters(mass=1000 * 4 / 3 * math.pi * 0.14**3, drag_coefficient=0.0,
-                              linear_damping=1e-12)
     flow = CurrentParameters(kind="sinusoidal", speed=0.05, direction_deg=30.0, amplitude=0.8,
                              period=8.0)
     builder = DiagramBuilder()
-    plant = builder.AddSystem(WaterPlant(sphere, JetParameters()))
+    builder.AddSystem(plant)
     current = builder.AddSystem(WaterCurrent(flow))
     builder.Connect(current.get_velocity_output_port(), plant.get_current_input_port())
-    builder.Connect(current.get_acceleration_output_port(),
-                    plant.get_current_acceleration_input_port())
+    if connect_acceleration:
+        builder.Connect(current.get_acceleration_output_port(),
+                        plant.get_current_acceleration_input_port())
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     plant.get_jet_thrusts_input_port().FixValue(plant_context, np.zeros(4))
+    if not connect_acceleration:
+        plant.get_current_acceleration_input_port().FixValue(plant_context, np.zeros(2))
+    if before is not None:
+        before(plant_context)
     x = np.zeros(10)
     x[3:5] = current_velocity(flow, 0.0)  # heading 0: body = world
     plant_context.SetContinuousState(x)
@@ -177,7 +189,13 @@ def test_free_neutral_sphere_moves_with_an_oscillating_current():
         simulator.AdvanceTo(t)
         nu = plant_context.get_continuous_state_vector().CopyToVector()[3:5]
         worst = max(worst, float(np.linalg.norm(nu - current_velocity(flow, t))))
-    assert worst < 1e-6  # the swing is 0.08 m/s peak to peak
+    return worst, plant_context
+
+
+def test_free_neutral_sphere_moves_with_an_oscillating_current():
+    # Relative velocity 0 (see NEUTRAL_SPHERE); the swing is 0.08 m/s peak to peak.
+    worst, _ = worst_slip_in_an_oscillating_current(WaterPlant(NEUTRAL_SPHERE, JetParameters()))
+    assert worst < 1e-6
 
 
 def test_the_precomputed_surge_drag_is_linear_plus_quadratic_drag():
