@@ -212,9 +212,11 @@ class WaypointController(LeafSystem):
         return thrusts
 
     def _update(self, context, discrete_state):
-        # Plain Python floats throughout (the state and inputs as lists): the simulator
-        # calls this 50 times a simulated second, and numpy's per-call overhead on
-        # 3-vectors would dominate. The arithmetic is the same, element by element.
+        # Plain Python floats in locals throughout (the inputs and the state as lists, then
+        # unpacked): the simulator calls this 50 times a simulated second, and numpy's
+        # per-call overhead on 3-vectors, or building lists and slicing them, would
+        # dominate. The arithmetic is that of the pure functions of systems.guidance, in
+        # the same order (so the same IEEE results).
         p = self._p
         coasting = self._coasting_plant
         if self._p_land is not None and self._mode_port.HasValue(context):
@@ -224,38 +226,44 @@ class WaypointController(LeafSystem):
         path, targets, geometries, cosines = self._route_cache.Eval(context)
         measured = self._pose_port.Eval(context).tolist()
         valid = self._valid_port.Eval(context).tolist()[0] > 0.5  # (a Python bool)
-        state = context.get_discrete_state()
-        memory = state.get_value(self._memory_index).tolist()
-        estimate = memory[:_ESTIMATE_SIZE]
-        index, reached = int(memory[_ESTIMATE_SIZE]), memory[_ESTIMATE_SIZE + 1]
-        mission = memory[_ESTIMATE_SIZE + 2:]
+        memory = context.get_discrete_state().get_value(self._memory_index).tolist()
+        # The estimate (pose, world velocity, started flag, time since the last valid
+        # sample [s]), then the status (active waypoint, reached) and the mission status.
+        x, y, psi, vx, vy, r, started, lost, index0, reached0, count0, dwell0 = memory
+        index, reached = int(index0), reached0
+        period = p.period
 
-        holding = estimate[7] > p.max_dead_reckoning  # before this sample
-        since = estimate[7] + p.period  # time since the last valid sample [s]
-        estimate[7] = 0.0 if valid else estimate[7] + p.period
-        if estimate[6] < 0.5 or (holding and valid):  # (re)start from the measurement
+        holding = lost > p.max_dead_reckoning  # before this sample
+        since = lost + period  # time since the last valid sample [s]
+        lost = 0.0 if valid else lost + period
+        if started < 0.5 or (holding and valid):  # (re)start from the measurement
             if valid:
-                estimate[:7] = [*measured, 0.0, 0.0, 0.0, 1.0]
+                x, y, psi = measured
+                vx = vy = r = 0.0
+                started = 1.0
         else:
-            estimate[:6] = alpha_beta_step(estimate[:6], measured, valid, p.period,
-                                           p.estimator_alpha, p.estimator_beta, since)
+            x, y, psi, vx, vy, r = alpha_beta_step((x, y, psi, vx, vy, r), measured, valid,
+                                                   period, p.estimator_alpha,
+                                                   p.estimator_beta, since)
 
         thrusts = _IDLE
-        if estimate[7] > p.max_dead_reckoning:  # tracking lost too long: hold
-            if coasting and estimate[6] > 0.5:
+        count, dwell = count0, dwell0
+        if lost > p.max_dead_reckoning:  # tracking lost too long: hold
+            if coasting and started > 0.5:
+                estimate = [x, y, psi, vx, vy, r, started, lost]
                 thrusts = self._brake(estimate)
+                vx, vy, r = estimate[3], estimate[4], estimate[5]
             else:
-                estimate[3:6] = [0.0, 0.0, 0.0]
-        elif estimate[6] > 0.5 and len(path) >= 2 and reached < 0.5:
-            x, y, psi, vx, vy, r = estimate[:6]
+                vx = vy = r = 0.0
+        elif started > 0.5 and len(path) >= 2 and reached < 0.5:
             position = (x, y)
             speed = math.hypot(vx, vy)
-            count, dwell = int(mission[0]), float(mission[1])
+            count = int(count)
             radius = speed * p.anticipation_time
             radius = radius if radius > p.acceptance_radius else p.acceptance_radius
             course = u_d = None
             if dwell >= 0:  # dwelling at the target just reached (the active waypoint)
-                dwell += p.period
+                dwell += period
                 if dwell >= p.dwell_time - 1e-9:
                     dwell = -1.0  # leave on this tick
                 else:
@@ -335,16 +343,15 @@ class WaypointController(LeafSystem):
                     p.heading_kp * wrap_angle(psi_d - psi) - p.heading_kd * r,
                 )
                 thrusts = self._allocator.allocate_floats(wrench, self._jets.max_thrust)
-            mission = (float(count), dwell)
+            count = float(count)
         # (discrete_state starts as a copy of the state: unchanged groups need no write)
-        before = memory[_ESTIMATE_SIZE:]
-        memory = [*estimate, index, reached, mission[0], mission[1]]
-        discrete_state.get_mutable_value(self._memory_index)[:] = memory
-        if index != before[0] or reached != before[1]:
+        discrete_state.get_mutable_value(self._memory_index)[:] = (
+            x, y, psi, vx, vy, r, started, lost, index, reached, count, dwell)
+        if index != index0 or reached != reached0:
             discrete_state.get_mutable_value(self._status_index)[:] = (index, reached)
         discrete_state.get_mutable_value(self._thrust_index)[:] = thrusts
-        if mission[0] != before[2] or mission[1] != before[3]:
-            discrete_state.get_mutable_value(self._mission_index)[:] = mission
+        if count != count0 or dwell != dwell0:
+            discrete_state.get_mutable_value(self._mission_index)[:] = (count, dwell)
         if reached > 0.5:
             return EventStatus.ReachedTermination(self, "goal reached")
         return None
