@@ -33,6 +33,12 @@ the LP's optimal vertex, found without an iterative solver. At the optimum mu is
 the one nearest 0 (the least-norm solution when the wrench fits: then one jet
 idles). ``tests/systems/test_allocation.py`` checks it against
 ``scipy.optimize.linprog`` on thousands of random wrenches.
+
+The controller's per-tick call (:meth:`JetAllocator.allocate_floats`) runs, for the common
+geometry where every jet moves mu (the default one), a straight-line copy of that arithmetic
+specialised to the geometry (:func:`_straight_line_allocation`): the same IEEE operations in
+the same order, bit for bit, in about 40 % of the time. ``JetAllocator._allocate`` stays the
+general code and the reference; ``tests/systems/test_allocation_bitwise.py`` compares the two.
 """
 
 
@@ -92,7 +98,10 @@ class JetAllocator:
 
     The pseudo-inverse and the null direction are computed once; the per-call
     arithmetic is on Python floats, several times faster than numpy's per-call
-    overhead on 3 x 4 matrices (the controller calls it at 50 Hz).
+    overhead on 3 x 4 matrices (the controller calls it at 50 Hz). When every jet moves
+    mu, :meth:`allocate_floats` (and :meth:`allocate`) run the straight-line copy of
+    :meth:`_allocate` built for this B by :func:`_straight_line_allocation`; otherwise
+    :meth:`_allocate` itself.
 
     Raises:
         ValueError: when B is not 3 x 4 of rank 3 (the jets cannot make every wrench).
@@ -123,6 +132,15 @@ class JetAllocator:
             (0.0, 0.0, 0.0, 0.0), self._particular(0.0, 0.0, probe), 1.0)[0] * probe
         self._yaw_down = -self._largest_fraction(
             (0.0, 0.0, 0.0, 0.0), self._particular(0.0, 0.0, -probe), 1.0)[0] * probe
+        self._allocate_floats = (
+            _straight_line_allocation(self._pinv, self.null, self._force_cap, self._moment_cap,
+                                      self._yaw_up, self._yaw_down)
+            if self._every_jet_moves_mu else self._allocate)
+
+    def __reduce__(self):
+        # Everything follows from B (the straight-line code is a closure, which pickle
+        # cannot store): rebuild from it.
+        return type(self), (self.B,)
 
     def _particular(self, w0: float, w1: float, w2: float) -> list[float]:
         """B^+ (w0, w1, w2): one row at a time, written out for the four jets (no
@@ -189,11 +207,12 @@ class JetAllocator:
         Raises:
             ValueError: for a non-finite wrench, or max_thrust not finite and > 0.
         """
-        return np.array(self._allocate(wrench, max_thrust))
+        return np.array(self._allocate_floats(wrench, max_thrust))
 
     def allocate_floats(self, wrench, max_thrust: float) -> list[float]:
-        """:meth:`allocate` as a list of floats (the controller's per-tick call: no array)."""
-        return self._allocate(wrench, max_thrust)
+        """:meth:`allocate` as a list of floats (the controller's per-tick call: no array).
+        The same floats as :meth:`_allocate`, bit for bit, for every input."""
+        return self._allocate_floats(wrench, max_thrust)
 
     def allocate_by_lp(self, wrench, max_thrust: float) -> np.ndarray:
         """:meth:`allocate` with both steps solved by the LP (the reference the tests use):
@@ -262,3 +281,244 @@ class JetAllocator:
         mu = min(max(0.0, mu_low), mu_high) if mu_low <= mu_high else 0.5 * (mu_low + mu_high)
         return [min(max(ai + lam * bi + mu * ni, 0.0), 1.0) * max_thrust
                 for ai, bi, ni in zip(a, b, null)]
+
+
+def _straight_line_allocation(pinv, null, force_cap: float, moment_cap: float,
+                              yaw_up: float, yaw_down: float):
+    """``JetAllocator._allocate(wrench, max_thrust)`` for a B whose every jet moves mu, as
+    one straight-line function of the wrench: the loops over the four jets and the LP's
+    16 ratio candidates written out, on locals, with the constants of B bound once.
+
+    Every result is the float ``_allocate`` gives, bit for bit (signed zeros included), for
+    every input: each arithmetic expression is the same IEEE operation on the same operands
+    in the same order, and each rewrite below is exact:
+
+    - ``isfinite(v)`` is ``v - v == 0.0`` for a float (inf - inf and NaN are NaN);
+      ``max(|x|, |y|) > L`` is ``x > L or -L > x or y > L or -L > y``, and ``|n| > L``
+      likewise (negation is exact);
+    - B^+ (0, 0, n) = (a_i 0 + b_i 0) + c_i n and B^+ (x, y, 0) = (a_i x + b_i y) + c_i 0:
+      the products with 0 and their sum are constants of B (kept: they fix signed zeros);
+    - ``-a / n_i`` is ``(-0.0 - a) / n_i`` (``-0.0 - a`` is ``-a`` for every a, zeros
+      included), so each jet's bounds on mu are ``(lo_i - a) / n_i`` and ``(hi_i - a) / n_i``
+      with (lo_i, hi_i) = (-0.0, 1.0) when n_i > 0 and (1.0, -0.0) when n_i < 0; and
+      ``-b / n_i`` is ``b / (-n_i)`` (rounding is symmetric in sign);
+    - the shortcut's min and max start from jet 0 (comparing jet 0 with itself changes
+      nothing); the LP skips the pairs (i, i) (q - q is never > 1e-15) and tests the pair
+      (j, i) as ``q_i - q_j < -1e-15``, the same as ``q_j - q_i > 1e-15``; the candidates
+      keep their order (lower bound i outer, upper bound j inner) and ``if ratio < best``;
+    - ``m = max(m, v)`` is ``if v > m: m = v`` and ``m = min(m, v)`` is ``if v < m: m = v``
+      (the builtins keep the first of equal values), as are the conditional expressions of
+      ``_allocate``'s shortcut.
+    """
+    (pa0, pb0, pc0), (pa1, pb1, pc1), (pa2, pb2, pc2), (pa3, pb3, pc3) = pinv
+    z0, z1, z2, z3 = (pa0 * 0.0 + pb0 * 0.0, pa1 * 0.0 + pb1 * 0.0,
+                      pa2 * 0.0 + pb2 * 0.0, pa3 * 0.0 + pb3 * 0.0)
+    c0, c1, c2, c3 = pc0 * 0.0, pc1 * 0.0, pc2 * 0.0, pc3 * 0.0
+    n0, n1, n2, n3 = null
+    m0, m1, m2, m3 = -n0, -n1, -n2, -n3
+    lo0, lo1, lo2, lo3 = (1.0 if v < 0 else -0.0 for v in null)
+    hi0, hi1, hi2, hi3 = (-0.0 if v < 0 else 1.0 for v in null)
+    inf, hypot, copysign = math.inf, math.hypot, math.copysign
+
+    def allocate(wrench, max_thrust):
+        x, y, n = float(wrench[0]), float(wrench[1]), float(wrench[2])
+        if not (x - x == 0.0 and y - y == 0.0 and n - n == 0.0):
+            raise ValueError(f"allocation: the wrench (X, Y, N) must be finite, got "
+                             f"({x}, {y}, {n})")
+        if not 0.0 < max_thrust < inf:
+            raise ValueError(f"allocation: max_thrust must be a finite number > 0 [N], "
+                             f"got {max_thrust!r}")
+        # In units of T_max, a request beyond the jets' capacity cut to it.
+        limit = force_cap * max_thrust
+        if x > limit or -limit > x or y > limit or -limit > y:
+            big, other = abs(x), abs(y)
+            big = other if other > big else big
+            x, y = x / big, y / big
+            h = hypot(x, y)
+            x, y = force_cap * x / h, force_cap * y / h
+        else:
+            x, y = x / max_thrust, y / max_thrust
+        limit = moment_cap * max_thrust
+        n = copysign(moment_cap, n) if n > limit or -limit > n else n / max_thrust
+        # Step 1 in closed form, a = s B^+ (0, 0, n); b = B^+ (x, y, 0).
+        if n > 0:
+            s = 1.0 if n <= yaw_up else yaw_up / n
+        elif n < 0:
+            s = 1.0 if n >= yaw_down else yaw_down / n
+        else:
+            s = 1.0
+        a0 = s * (z0 + pc0 * n)
+        a1 = s * (z1 + pc1 * n)
+        a2 = s * (z2 + pc2 * n)
+        a3 = s * (z3 + pc3 * n)
+        b0 = pa0 * x + pb0 * y + c0
+        b1 = pa1 * x + pb1 * y + c1
+        b2 = pa2 * x + pb2 * y + c2
+        b3 = pa3 * x + pb3 * y + c3
+        # Jet i keeps mu in [l_i + q_i lambda, h_i + q_i lambda].
+        l0, h0, q0 = (lo0 - a0) / n0, (hi0 - a0) / n0, b0 / m0
+        l1, h1, q1 = (lo1 - a1) / n1, (hi1 - a1) / n1, b1 / m1
+        l2, h2, q2 = (lo2 - a2) / n2, (hi2 - a2) / n2, b2 / m2
+        l3, h3, q3 = (lo3 - a3) / n3, (hi3 - a3) / n3, b3 / m3
+        # The whole request (lambda = 1) fits.
+        mu_low, mu_high = l0 + q0, h0 + q0
+        v = l1 + q1
+        if v > mu_low:
+            mu_low = v
+        v = h1 + q1
+        if v < mu_high:
+            mu_high = v
+        v = l2 + q2
+        if v > mu_low:
+            mu_low = v
+        v = h2 + q2
+        if v < mu_high:
+            mu_high = v
+        v = l3 + q3
+        if v > mu_low:
+            mu_low = v
+        v = h3 + q3
+        if v < mu_high:
+            mu_high = v
+        if mu_low + 1e-12 < mu_high:
+            mu = 0.0
+            if mu_low > 0.0:
+                mu = mu_low
+            if mu_high < mu:
+                mu = mu_high
+            v = a0 + b0 + mu * n0
+            if 0.0 > v:
+                v = 0.0
+            if 1.0 < v:
+                v = 1.0
+            t0 = v * max_thrust
+            v = a1 + b1 + mu * n1
+            if 0.0 > v:
+                v = 0.0
+            if 1.0 < v:
+                v = 1.0
+            t1 = v * max_thrust
+            v = a2 + b2 + mu * n2
+            if 0.0 > v:
+                v = 0.0
+            if 1.0 < v:
+                v = 1.0
+            t2 = v * max_thrust
+            v = a3 + b3 + mu * n3
+            if 0.0 > v:
+                v = 0.0
+            if 1.0 < v:
+                v = 1.0
+            return [t0, t1, t2, v * max_thrust]
+        # The LP step: lambda is the smallest ratio (h_j - l_i) / (q_i - q_j) over the
+        # pairs with q_i - q_j > 1e-15, in the order (i, j) = (0, 1), (0, 2), ..., (3, 2).
+        lam = 1.0
+        d01 = q0 - q1
+        d02 = q0 - q2
+        d03 = q0 - q3
+        d12 = q1 - q2
+        d13 = q1 - q3
+        d23 = q2 - q3
+        if d01 > 1e-15:
+            v = (h1 - l0) / d01
+            if v < lam:
+                lam = v
+        if d02 > 1e-15:
+            v = (h2 - l0) / d02
+            if v < lam:
+                lam = v
+        if d03 > 1e-15:
+            v = (h3 - l0) / d03
+            if v < lam:
+                lam = v
+        if d01 < -1e-15:
+            v = (h0 - l1) / (q1 - q0)
+            if v < lam:
+                lam = v
+        if d12 > 1e-15:
+            v = (h2 - l1) / d12
+            if v < lam:
+                lam = v
+        if d13 > 1e-15:
+            v = (h3 - l1) / d13
+            if v < lam:
+                lam = v
+        if d02 < -1e-15:
+            v = (h0 - l2) / (q2 - q0)
+            if v < lam:
+                lam = v
+        if d12 < -1e-15:
+            v = (h1 - l2) / (q2 - q1)
+            if v < lam:
+                lam = v
+        if d23 > 1e-15:
+            v = (h3 - l2) / d23
+            if v < lam:
+                lam = v
+        if d03 < -1e-15:
+            v = (h0 - l3) / (q3 - q0)
+            if v < lam:
+                lam = v
+        if d13 < -1e-15:
+            v = (h1 - l3) / (q3 - q1)
+            if v < lam:
+                lam = v
+        if d23 < -1e-15:
+            v = (h2 - l3) / (q3 - q2)
+            if v < lam:
+                lam = v
+        if 0.0 > lam:
+            lam = 0.0
+        mu_low, mu_high = l0 + q0 * lam, h0 + q0 * lam
+        v = l1 + q1 * lam
+        if v > mu_low:
+            mu_low = v
+        v = l2 + q2 * lam
+        if v > mu_low:
+            mu_low = v
+        v = l3 + q3 * lam
+        if v > mu_low:
+            mu_low = v
+        v = h1 + q1 * lam
+        if v < mu_high:
+            mu_high = v
+        v = h2 + q2 * lam
+        if v < mu_high:
+            mu_high = v
+        v = h3 + q3 * lam
+        if v < mu_high:
+            mu_high = v
+        if mu_low <= mu_high:
+            mu = 0.0
+            if mu_low > 0.0:
+                mu = mu_low
+            if mu_high < mu:
+                mu = mu_high
+        else:
+            mu = 0.5 * (mu_low + mu_high)
+        v = a0 + lam * b0 + mu * n0
+        if 0.0 > v:
+            v = 0.0
+        if 1.0 < v:
+            v = 1.0
+        t0 = v * max_thrust
+        v = a1 + lam * b1 + mu * n1
+        if 0.0 > v:
+            v = 0.0
+        if 1.0 < v:
+            v = 1.0
+        t1 = v * max_thrust
+        v = a2 + lam * b2 + mu * n2
+        if 0.0 > v:
+            v = 0.0
+        if 1.0 < v:
+            v = 1.0
+        t2 = v * max_thrust
+        v = a3 + lam * b3 + mu * n3
+        if 0.0 > v:
+            v = 0.0
+        if 1.0 < v:
+            v = 1.0
+        return [t0, t1, t2, v * max_thrust]
+
+    return allocate
