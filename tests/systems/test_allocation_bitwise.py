@@ -41,6 +41,11 @@ _JETS = [
 _GEOMETRIES = [(allocation_matrix(j), j.max_thrust, True) for j in _JETS] + [
     (_near_degenerate(1e-11), 0.5, True),  # null component 5.8e-12, above the 1e-12 cut
     (_near_degenerate(1e-13), 0.5, False),  # 5.8e-14: jet 3 does not move mu
+] + [
+    # B with normal entries: null directions of mixed signs, where signed zeros reach the
+    # thrusts and the LP's ratio candidates tie at +-0 (these seeds make a swap of two
+    # candidates, a `<=` for `<` or a dropped `+ 0.0` visible; a mutation check found them)
+    (np.random.default_rng(seed).normal(size=(3, 4)), 0.5, True) for seed in (2, 7, 12, 17)
 ]
 
 
@@ -50,21 +55,28 @@ def _bits(thrusts):
 
 def _wrenches(allocator, t_max, rng):
     """Hostile requests for one geometry: exact boundary combinations a rounding step in and
-    out, pure yaw at its limit, signed zeros, tiny, huge and random ones at many scales."""
+    out, pure yaw at its limit, signed zeros, tiny ones, requests at the caps, huge and
+    random ones at many scales."""
     wrenches = []
     for combo in itertools.product([0.0, 0.5, 1.0], repeat=4):
         w = allocator.B @ (np.array(combo) * t_max)
-        for scale in (1.0, 1.0 - 2**-53, 1.0 + 2**-52, 1.0 + 1e-12):
+        for scale in (1.0, 1.0 - 2**-53, 1.0 + 1e-12):
             wrenches.append(w * scale)
     for limit in (allocator._yaw_up, allocator._yaw_down):
         for scale in (1.0, 1.0 - 2**-53, 1.0 + 2**-52, 0.5, 3.0):
             wrenches.append(np.array([0.0, 0.0, limit * t_max * scale]))
-    wrenches += [np.array(signs) for signs in itertools.product([0.0, -0.0], repeat=3)]
+    small = [0.0, -0.0, 5e-324, -1e-3 * t_max, t_max]
+    wrenches += [np.array(values) for values in itertools.product(small, repeat=3)]
+    # at the caps, where a request is cut to the jets' capacity
+    force, moment = allocator._force_cap * t_max, allocator._moment_cap * t_max
+    for sx, sy, sn in itertools.product([-1.0, 0.0, 1.0], repeat=3):
+        for scale in (1.0, 1.0 - 2**-53, 1.0 + 2**-52):
+            wrenches.append(np.array([sx * force, 0.5 * sy * force, sn * moment]) * scale)
     wrenches += [np.array([5e-324, -5e-324, 5e-324]), np.array([-0.0, 1e-310, -0.0]),
                  np.array([1e308, -1e308, 1e308]), np.array([-1e300, 0.0, -0.0]),
                  np.array([0.0, 0.0, 1e300]), np.array([0.0, 0.0, -1e300])]
     scales = [5e-324, 1e-310, 1e-12, 1e-3, 0.05, 0.2, 1.0, 10.0, 1e6, 1e300]
-    for j in range(300):
+    for j in range(200):
         w = rng.normal(size=3) * rng.choice(scales) * t_max
         if j % 3 == 0:
             w[rng.integers(3)] = 0.0
@@ -85,7 +97,7 @@ def test_allocate_floats_is_the_general_code_bit_for_bit(k):
     assert (allocator._allocate_floats != allocator._allocate) == fast
     rng = np.random.default_rng(1300 + k)
     fitted = saturated = 0
-    for t_max in (jet_t_max, 2, np.float64(0.3)):
+    for t_max in (jet_t_max, 0.7, 2, np.float64(0.3)):
         for w in _wrenches(allocator, float(t_max), rng):
             request = tuple(w.tolist()) if rng.random() < 0.5 else w
             thrusts = allocator.allocate_floats(request, t_max)
