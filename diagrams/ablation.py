@@ -364,7 +364,7 @@ def run_one(run: dict[str, Any], marker_dir: str | None = None) -> dict[str, Any
         base = Path(run["base"])
         scenario, folder = _load_run_scenario(base, run["overrides"], run["seed"])
         scenario.name = scenario.name or base.stem
-        summary = simulate(scenario=scenario, base_dir=folder).summary
+        summary = simulate(scenario=scenario, base_dir=folder, graphviz=False).summary
         record.update(ok=True, summary=summary)
     except ValueError as e:  # a run that cannot be planned or built is a finding, not a crash
         record.update(ok=False, error=" ".join(str(e).split()))

@@ -221,7 +221,7 @@ class SimulationResult:
     trajectory: np.ndarray  # columns TRAJECTORY_COLUMNS
     waypoints: np.ndarray  # planned N x 2 path [m]
     summary: dict[str, Any]
-    graphviz: str
+    graphviz: str  # the diagram in Graphviz dot ("" from run(graphviz=False))
     map: MapSpec
     scenario: Scenario | None = None  # the scenario that was run
     # One bool per waypoint: True at a mission's targets (the planner's target_flags);
@@ -252,10 +252,13 @@ def signed_clearances(spec: MapSpec, xy: np.ndarray, radii) -> list[np.ndarray]:
     return [d - radius for radius in radii]
 
 
-def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> SimulationResult:
+def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
+        graphviz: bool = True) -> SimulationResult:
     """Build and simulate a scenario until the goal is reached or the duration ends.
 
     ``meshcat``: show the run live there (see :func:`MakeSimulationDiagram`).
+    ``graphviz``: False leaves ``SimulationResult.graphviz`` empty (a sweep, which keeps
+    only summaries, saves the 2-4 ms of Drake's GetGraphvizString a run).
     """
     # Build the diagram and a context seeded from the scenario's one seed.
     built = MakeSimulationDiagram(scenario, base_dir, meshcat)
@@ -392,7 +395,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None) -> Si
                          if callable(getattr(planner, "seed", None)) else None),
         "dropout_fraction": float(1.0 - np.mean(valid)) if len(valid) else 0.0,
     }
-    return SimulationResult(trajectory, waypoints, summary, diagram.GetGraphvizString(), spec, s,
+    return SimulationResult(trajectory, waypoints, summary,
+                            diagram.GetGraphvizString() if graphviz else "", spec, s,
                             flags)
 
 

@@ -8,7 +8,11 @@ with ``planner.aco.batched``. Writes DIR/bench_ablation.json and prints a table:
 per run (medians) the wall time, planning, simulation (inside AdvanceTo), the rest
 (scenario, diagram, summary) and the worker's CPU time; and the overhead of the
 sweep (its wall time beyond the runs' own: pool start-up, listing the runs). The
-machine is shared: the wall times move with its load, the CPU times much less.
+machine is shared: the wall times move with its load, the CPU times much less, and
+the machine's own speed drifts (we saw the same code 40 % slower an hour later), so
+the report also gives the real-time factor of the C++ floor probe
+(``diagrams.benchmarking``, 5 runs before and 5 after the sweeps): a sweep's wall
+time is comparable between reports only together with it.
 """
 
 import json
@@ -18,6 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.ablation import load_sweep, local_executor, run_sweep
+from diagrams.benchmarking import run_floor_probe
+from diagrams.scenario import load_scenario
 from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json
 
@@ -42,6 +48,8 @@ def main(argv=None) -> int:
         "seeds": args.runs, "axes": {"planner.kind": ["improved-aco"]},
         **({"overrides": {"planner": {"aco": {"batched": True}}}} if args.batched_ants else {})}))
     sweep = load_sweep(sweep_file)
+    floor_scenario, _ = load_scenario(ROOT / "scenarios" / "paper-textbook-water.yaml")
+    floor = [floor_rtf(floor_scenario)]
     times, split = {}, {}
     for workers in (1, 2):
         folder = out / f"workers-{workers}"
@@ -75,7 +83,9 @@ def main(argv=None) -> int:
             if ok else None,
             "sum_run_wall_time_s": busy,
             "overhead_s": times[workers] - busy / workers}
+    floor.append(floor_rtf(floor_scenario))
     result = {"runs": args.runs, "batched_ants": args.batched_ants,
+              "floor_rtf_median_before_after": floor,
               "wall_time_s": {str(k): v for k, v in times.items()},
               "median_per_run": {str(k): v for k, v in split.items()},
               "speedup_1_to_2": times[1] / times[2], "target_wall_time_2_workers_s": 15.0,
@@ -95,7 +105,15 @@ def main(argv=None) -> int:
     print(f"speed-up 1 -> 2 workers: {result['speedup_1_to_2']:.2f}x (target >= 1.7x); "
           f"2 workers: {times[2]:.1f} s for {args.runs} runs (target <= 15 s)"
           f"{'; batched ants' if args.batched_ants else ''}")
+    print(f"machine speed: C++ floor probe RTF {floor[0]:.0f} before, {floor[1]:.0f} after "
+          "the sweeps (median of 5)")
     return 0
+
+
+def floor_rtf(scenario, repeats: int = 5, sim_time: float = 20.0) -> float:
+    """Median real-time factor of the C++ floor probe: the machine's speed at the moment."""
+    return float(np.median([run_floor_probe(scenario, sim_time)["real_time_factor"]
+                            for _ in range(repeats)]))
 
 
 if __name__ == "__main__":

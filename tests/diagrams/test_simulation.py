@@ -105,6 +105,11 @@ def test_same_seed_same_log_other_seed_other_log():
             base_dir=path.parent)
     assert np.array_equal(a.trajectory, b.trajectory, equal_nan=True)
     assert not np.array_equal(a.trajectory[:, 7:10], c.trajectory[:, 7:10])
+    # A sweep's run without the Graphviz text: the same run, and no dot text.
+    d = run(scenario=load_scenario(path, "simulation_duration: 3.0")[0], base_dir=path.parent,
+            graphviz=False)
+    assert np.array_equal(a.trajectory, d.trajectory, equal_nan=True)
+    assert d.graphviz == "" and a.graphviz.startswith("digraph")
 
 
 def test_planned_path_is_the_planner_output(full_runs):
