@@ -11,8 +11,9 @@
   types and hostile wrenches and geometries;
 - the inline wrap_angle of guidance's per-tick functions against wrap_angle itself.
 
-The tests marked DEFECT fail on 314da00 (see /work/notes/issue13_test2.md); the others
-are regression checks that passed.
+The tests named ``test_defect_*`` fail on 314da00 and are strict xfails (remove the marker
+with the fix; see /work/notes/issue13_test2.md); the others are regression checks that
+passed.
 """
 
 import bisect
@@ -90,6 +91,15 @@ def _sample_rows(p, breaks, states, noises, sample_times):
 
 # ------------------------------------------------------------------ DEFECT 1: 0 * inf = NaN
 
+_NAN_DEFECT = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "issue 13 tester 2, defect 1: SymbolicNdiSensor's AffineSystem sampler multiplies every "
+    "input by its matrix row, and 0 * inf, 0 * NaN are NaN"))
+_SIGN_DEFECT = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "issue 13 tester 2, defect 2: SymbolicNdiSensor's matrix product adds +0.0 products, "
+    "which turn a -0.0 sample into +0.0"))
+
+
+@_NAN_DEFECT
 @pytest.mark.parametrize("velocity", [
     (math.nan, 0.0, 0.0), (0.0, math.inf, 0.0), (0.0, 0.0, -math.inf)],
     ids=["u nan", "v inf", "r -inf"])
@@ -108,6 +118,7 @@ def test_defect_velocities_the_sensor_never_reads_do_not_spoil_the_measurement(v
         assert valid == 1.0, type(sensor).__name__
 
 
+@_NAN_DEFECT
 @pytest.mark.parametrize("bad, p", [
     ("psi nan", NdiParameters()),
     ("x inf", NdiParameters()),
@@ -147,6 +158,7 @@ def test_defect_one_non_finite_sample_spoils_that_sample_only(bad, p):
 
 # ------------------------------------------------------------ DEFECT 2: signed zeros
 
+@_SIGN_DEFECT
 @pytest.mark.parametrize("p, noise", [
     (NdiParameters(position_rms=0.0, heading_rms_deg=0.0), [-1.0, -0.5, -2.0]),
     (NdiParameters(position_rms=0.0, heading_rms_deg=0.0), [1.0, -0.5, 2.0]),
