@@ -4,9 +4,9 @@ The noise model is :class:`systems.ndi_sensor.NdiSensor`'s (and its pure
 functions' :func:`~systems.ndi_sensor.noisy_pose` and
 :func:`~systems.ndi_sensor.delivered_sample`): the true pose plus scaled
 Gaussian noise, sampled periodically and delivered after a fixed latency. Here
-no Python runs during a simulation: the noise and the sampling are a linear map
-(an ``AffineSystem``) latched by one ``ZeroOrderHold`` of two samples, and the
-delivery is one small ``SymbolicVectorSystem`` evaluated by Drake in C++.
+no Python runs during a simulation: one ``ZeroOrderHold`` keeps the two newest
+samples as sampled, and one small ``SymbolicVectorSystem`` evaluated by Drake in
+C++ adds the noise and delivers them.
 
 It covers the common case only, and the ``ndi`` sensor kind builds it there:
 no dropouts (``dropout_probability`` 0), no occlusion zones, and a latency
@@ -20,11 +20,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from pydrake.symbolic import Variable, if_then_else
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
-    AffineSystem,
     Demultiplexer,
     Multiplexer,
     SymbolicVectorSystem,
@@ -35,32 +33,39 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from systems.ndi_sensor import NdiParameters
 
-_SAMPLE = 5  # a held sample: x, y, psi (noisy) [m, m, rad], valid flag [-], sample time [s]
+#: A held sample: the true state (x, y, psi, u, v, r) and the standard normal noise (3) as
+#: sampled, the sample time [s] and the valid flag (1; 0 in the empty slot at the start).
+_ROW = 11
+_TIME, _VALID = 9, 10
 _CLOCK_END = 1e12  # the clock's line t -> t ends here [s] (a TrajectorySource holds its end)
 
 
 class SymbolicNdiSensor(Diagram):
     """Sampled, noisy, delayed pose measurement, without dropouts, in Drake primitives.
 
-    Inside: ``held``, a ``ZeroOrderHold`` at the sampling rate of two rows
-    (x, y, psi, valid, t_sample): the newest sample and the one before it (both
-    start as an empty slot at t = 0 with valid 0). Its input, the rows to hold
-    next, is ``sampler``: an ``AffineSystem`` with no state (fed by the
-    ``Multiplexer`` ``inputs``) that gives the sample to take now (the true pose
-    plus sigma times the noise, :func:`~systems.ndi_sensor.noisy_pose`; valid 1;
-    the time t, from ``clock``), then the newer held row. ``model``, a
-    ``SymbolicVectorSystem`` of the held rows and the time (split by the
-    ``Demultiplexer`` ``outputs``), delivers the measurement: the newer held row
-    with t_sample + latency <= t + 1e-9 (the test of
-    :func:`~systems.ndi_sensor.delivered_sample`), else the older one.
+    Inside: ``held``, a ``ZeroOrderHold`` at the sampling rate of two rows: the
+    newest sample and the one before it, each the true state, the standard normal
+    noise, the sample time and a valid flag, as sampled (both start as an empty
+    slot at t = 0 with valid 0). Its input, the rows to hold next, is the
+    ``Multiplexer`` ``rows`` of the sample to take now (the state and noise inputs
+    and ``clock``'s (t, 1)) and the newer held row (split off by the
+    ``Demultiplexer`` ``held_rows``). ``model``, a ``SymbolicVectorSystem`` of the
+    held rows and the time (split by the ``Demultiplexer`` ``outputs``), delivers
+    the measurement: the newer held row with t_sample + latency <= t + 1e-9 (the
+    test of :func:`~systems.ndi_sensor.delivered_sample`), else the older one, as
+    its pose plus sigma times its noise (:func:`~systems.ndi_sensor.noisy_pose`).
 
-    Why this split (issue 13): the rows to hold are linear in the inputs, so Drake
-    computes them with one matrix product, and only when ``held`` samples; a read
-    of the measurement evaluates the symbolic delivery alone, which needs neither
-    the plant's state nor the noise (7 % fewer instructions in the paper water
-    run than one symbolic system for both). The matrix has one nonzero per
-    product, so each entry is the same IEEE operation as the Python sensor's
-    (x + sigma n; the other terms add exact zeros): the same bits.
+    Why this split (issue 13): sampling is copying, done only when ``held``
+    samples, and a read of the measurement evaluates the small symbolic delivery
+    alone, which needs neither the plant's state nor the noise source (one
+    symbolic system for both, as before, was evaluated at every read and every
+    sample). The delivery computes x + sigma n with the expression the single
+    system had, so the samples are the same bits, non-finite values included (each
+    output reads only its own row's pose and noise; an AffineSystem sampler tried on
+    the way multiplied every input by its row's zeros, and one NaN velocity made
+    every later measurement NaN). As before, an exactly zero component may differ
+    from ``noisy_pose``'s in the sign of the zero (Drake's symbolic sum starts from
+    +0.0, and with sigma 0 the noise term is dropped).
 
     ``clock`` is a ``TrajectorySource`` of the line t -> t, exact for times in
     [0, 1e12] s (a simulation starting at a negative time needs NdiSensor). A
@@ -97,21 +102,23 @@ class SymbolicNdiSensor(Diagram):
                              "use NdiSensor")
         p = parameters
         builder = DiagramBuilder()
+        # The clock gives (t, 1): the sample time and the valid flag of every sample.
         clock = builder.AddNamedSystem("clock", TrajectorySource(
-            PiecewisePolynomial.FirstOrderHold([0.0, _CLOCK_END], [[0.0, _CLOCK_END]])))
-        inputs = builder.AddNamedSystem("inputs", Multiplexer([6, 3, 1, 2 * _SAMPLE]))
-        sampler = builder.AddNamedSystem("sampler", _sampler(p))
-        held = builder.AddNamedSystem("held", ZeroOrderHold(p.period, 2 * _SAMPLE))
+            PiecewisePolynomial.FirstOrderHold([0.0, _CLOCK_END],
+                                               [[0.0, _CLOCK_END], [1.0, 1.0]])))
+        rows = builder.AddNamedSystem("rows", Multiplexer([6, 3, 2, _ROW]))
+        held = builder.AddNamedSystem("held", ZeroOrderHold(p.period, 2 * _ROW))
+        split = builder.AddNamedSystem("held_rows", Demultiplexer([_ROW, _ROW]))
         model = builder.AddNamedSystem("model", _delivery(p))
         outputs = builder.AddNamedSystem("outputs", Demultiplexer([3, 1]))
-        builder.Connect(clock.get_output_port(0), inputs.get_input_port(2))
-        builder.Connect(inputs.get_output_port(0), sampler.get_input_port(0))
-        builder.Connect(sampler.get_output_port(0), held.get_input_port(0))
-        builder.Connect(held.get_output_port(0), inputs.get_input_port(3))
+        builder.Connect(clock.get_output_port(0), rows.get_input_port(2))
+        builder.Connect(split.get_output_port(0), rows.get_input_port(3))  # newer -> older
+        builder.Connect(rows.get_output_port(0), held.get_input_port(0))
+        builder.Connect(held.get_output_port(0), split.get_input_port(0))
         builder.Connect(held.get_output_port(0), model.get_input_port(0))
         builder.Connect(model.get_output_port(0), outputs.get_input_port(0))
-        builder.ExportInput(inputs.get_input_port(0), "state")
-        builder.ExportInput(inputs.get_input_port(1), "noise")
+        builder.ExportInput(rows.get_input_port(0), "state")
+        builder.ExportInput(rows.get_input_port(1), "noise")
         builder.ExportOutput(outputs.get_output_port(0), "measured_pose")
         builder.ExportOutput(outputs.get_output_port(1), "measurement_valid")
         builder.BuildInto(self)
@@ -145,39 +152,18 @@ class SymbolicNdiSensor(Diagram):
         return self.GetOutputPort("measurement_valid")
 
 
-def sampler_matrices(p: NdiParameters) -> tuple[np.ndarray, np.ndarray]:
-    """(D, y0) of the sampler: rows to hold = D u + y0, u = (state (6), noise (3), t,
-    newer row (5), older row (5)); the rows: (x, y, psi) + sigma * noise, 1, t, then
-    the newer row. One nonzero product per entry (see the class docstring)."""
-    sigma_xy, sigma_psi = p.position_rms / math.sqrt(2.0), math.radians(p.heading_rms_deg)
-    D = np.zeros((2 * _SAMPLE, 6 + 3 + 1 + 2 * _SAMPLE))
-    for i, sigma in enumerate((sigma_xy, sigma_xy, sigma_psi)):
-        D[i, i] = 1.0  # the true x, y, psi ...
-        D[i, 6 + i] = sigma  # ... plus sigma times the noise
-    D[4, 9] = 1.0  # the sample time
-    for i in range(_SAMPLE):
-        D[_SAMPLE + i, 10 + i] = 1.0  # the newer row becomes the older
-    y0 = np.zeros(2 * _SAMPLE)
-    y0[3] = 1.0  # valid
-    return D, y0
-
-
-def _sampler(p: NdiParameters) -> AffineSystem:
-    """The stateless AffineSystem y = D u + y0 of :func:`sampler_matrices`."""
-    D, y0 = sampler_matrices(p)
-    rows, inputs = D.shape
-    return AffineSystem(np.zeros((0, 0)), np.zeros((0, inputs)), np.zeros(0),
-                        np.zeros((rows, 0)), D, y0)
-
-
 def _delivery(p: NdiParameters) -> SymbolicVectorSystem:
-    """Inputs: the newer and the older held row (5 each). Outputs: the delivered
-    (x, y, psi) and valid flag."""
+    """Inputs: the newer and the older held row (:data:`_ROW` each). Outputs: the
+    delivered (x, y, psi) plus sigma times its noise, and its valid flag."""
     t = Variable("t")
-    newer = [Variable(f"newer_{i}") for i in range(_SAMPLE)]
-    older = [Variable(f"older_{i}") for i in range(_SAMPLE)]
+    newer = [Variable(f"newer_{i}") for i in range(_ROW)]  # (created in row order, so
+    older = [Variable(f"older_{i}") for i in range(_ROW)]  # x + sigma n sums as before)
     dummy = Variable("unused_state")
-    delivered = newer[4] + p.latency <= t + 1e-9
+    sigma_xy, sigma_psi = p.position_rms / math.sqrt(2.0), math.radians(p.heading_rms_deg)
+    sigma = (sigma_xy, sigma_xy, sigma_psi)
+    delivered = newer[_TIME] + p.latency <= t + 1e-9
     return SymbolicVectorSystem(
         time=t, state=[dummy], input=newer + older, dynamics=[0.0 * dummy],
-        output=[if_then_else(delivered, newer[i], older[i]) for i in range(4)])
+        output=[*(if_then_else(delivered, newer[i] + sigma[i] * newer[6 + i],
+                               older[i] + sigma[i] * older[6 + i]) for i in range(3)),
+                if_then_else(delivered, newer[_VALID], older[_VALID])])

@@ -5,8 +5,8 @@ code), bit for bit with signed zeros compared.
 The comparison of every shipped scenario and ~340 variants with the tree before
 (b726d33) is /work/notes/issue13_bitwise/compare_trees.py (it needs both trees checked
 out, so it is not a test; scripts/dev/compare_trees.py is a copy); its findings are in
-/work/notes/issue13_test2.md. The ``test_defect_*`` tests fail on 314da00: strict xfails,
-to be removed with the fix.
+/work/notes/issue13_test2.md. The ``test_defect_*`` tests failed on 314da00 (an AffineSystem
+sampler, fixed since).
 """
 
 import copy
@@ -75,8 +75,6 @@ class _PoseOnlyWaterPlant(WaterPlant):
         return np.concatenate([x[:3], [math.nan] * 3])
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "issue 13 tester 2, defect 1: SymbolicNdiSensor's sampler computes 0 * NaN = NaN"))
 def test_defect_a_plant_without_velocities_is_tracked_as_with_the_python_sensor():
     # DEFECT (314da00): the sensor reads only x, y, psi of the state, but its sampler's
     # matrix product multiplies u, v, r by 0, and 0 * NaN is NaN: the measured pose and
@@ -92,8 +90,6 @@ def test_defect_a_plant_without_velocities_is_tracked_as_with_the_python_sensor(
     assert _bits(fast) == _bits(slow), _first_difference(fast, slow)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "issue 13 tester 2, defect 2: SymbolicNdiSensor's sampler adds +0.0 to a -0.0 sample"))
 def test_defect_a_noise_free_heading_of_minus_zero_is_measured_as_minus_zero():
     # DEFECT (314da00): start heading -0.0 deg, heading noise 0. NdiSensor (noisy_pose:
     # -0.0 + 0.0 * n, here n < 0) measures psi = -0.0 at t = 0.02 s, the symbolic sensor

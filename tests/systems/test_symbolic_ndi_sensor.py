@@ -109,27 +109,6 @@ def test_the_ndi_kind_falls_back_to_the_python_sensor_for_dropouts():
     assert isinstance(MakeSimulationDiagram(scenario, base).systems["sensor"], NdiSensor)
 
 
-def test_the_samplers_matrix_product_is_the_pure_noise_model_to_the_last_bit():
-    # The sampler is Drake's AffineSystem (Eigen's matrix product): each row has one
-    # nonzero product, so x + sigma n must come out bit for bit as noisy_pose computes
-    # it (no fused multiply-add, no other summation order). Hard values: magnitudes from
-    # 1e-300 to 1e300, both signs, exact zeros, large noise draws.
-    from systems.symbolic_ndi_sensor import _sampler
-
-    rng = np.random.default_rng(13)
-    for p in (NdiParameters(), NdiParameters(position_rms=0.37, heading_rms_deg=11.0)):
-        sampler = _sampler(p)
-        context = sampler.CreateDefaultContext()
-        for _ in range(400):
-            scale = 10.0 ** rng.uniform(-300, 300, size=6)
-            state = rng.choice([-1.0, 0.0, 1.0], size=6) * scale * rng.uniform(0.5, 2, 6)
-            noise = rng.standard_normal(3) * rng.choice([1.0, 1e3, 1e-3])
-            t = float(rng.uniform(0, 1e6))
-            held = rng.standard_normal(10)
-            sampler.get_input_port(0).FixValue(context, np.concatenate([state, noise, [t], held]))
-            rows = sampler.get_output_port(0).Eval(context)
-            expected = [*noisy_pose(p, state[:3], noise), 1.0, t, *held[:5]]
-            assert rows.tolist() == expected
 
 
 def test_the_clock_is_the_simulation_time_to_the_last_bit():
