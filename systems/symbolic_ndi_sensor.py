@@ -33,10 +33,10 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from systems.ndi_sensor import NdiParameters
 
-#: A held sample: the true state (x, y, psi, u, v, r) and the standard normal noise (3) as
-#: sampled, the sample time [s] and the valid flag (1; 0 in the empty slot at the start).
-_ROW = 11
-_TIME, _VALID = 9, 10
+#: A held sample: the true pose (x, y, psi) and the standard normal noise (3) as sampled,
+#: the sample time [s] and the valid flag (1; 0 in the empty slot at the start).
+_ROW = 8
+_TIME, _VALID = 6, 7
 _CLOCK_END = 1e12  # the clock's line t -> t ends here [s] (a TrajectorySource holds its end)
 
 
@@ -44,11 +44,12 @@ class SymbolicNdiSensor(Diagram):
     """Sampled, noisy, delayed pose measurement, without dropouts, in Drake primitives.
 
     Inside: ``held``, a ``ZeroOrderHold`` at the sampling rate of two rows: the
-    newest sample and the one before it, each the true state, the standard normal
+    newest sample and the one before it, each the true pose, the standard normal
     noise, the sample time and a valid flag, as sampled (both start as an empty
     slot at t = 0 with valid 0). Its input, the rows to hold next, is the
-    ``Multiplexer`` ``rows`` of the sample to take now (the state and noise inputs
-    and ``clock``'s (t, 1)) and the newer held row (split off by the
+    ``Multiplexer`` ``rows`` of the sample to take now (the pose, from the
+    ``Demultiplexer`` ``state`` that drops the velocities; the noise input;
+    ``clock``'s (t, 1)) and the newer held row (split off by the
     ``Demultiplexer`` ``held_rows``). ``model``, a ``SymbolicVectorSystem`` of the
     held rows and the time (split by the ``Demultiplexer`` ``outputs``), delivers
     the measurement: the newer held row with t_sample + latency <= t + 1e-9 (the
@@ -106,7 +107,9 @@ class SymbolicNdiSensor(Diagram):
         clock = builder.AddNamedSystem("clock", TrajectorySource(
             PiecewisePolynomial.FirstOrderHold([0.0, _CLOCK_END],
                                                [[0.0, _CLOCK_END], [1.0, 1.0]])))
-        rows = builder.AddNamedSystem("rows", Multiplexer([6, 3, 2, _ROW]))
+        state = builder.AddNamedSystem("state", Demultiplexer([3, 3]))  # pose, velocities
+        rows = builder.AddNamedSystem("rows", Multiplexer([3, 3, 2, _ROW]))
+        builder.Connect(state.get_output_port(0), rows.get_input_port(0))
         held = builder.AddNamedSystem("held", ZeroOrderHold(p.period, 2 * _ROW))
         split = builder.AddNamedSystem("held_rows", Demultiplexer([_ROW, _ROW]))
         model = builder.AddNamedSystem("model", _delivery(p))
@@ -117,7 +120,7 @@ class SymbolicNdiSensor(Diagram):
         builder.Connect(held.get_output_port(0), split.get_input_port(0))
         builder.Connect(held.get_output_port(0), model.get_input_port(0))
         builder.Connect(model.get_output_port(0), outputs.get_input_port(0))
-        builder.ExportInput(rows.get_input_port(0), "state")
+        builder.ExportInput(state.get_input_port(0), "state")
         builder.ExportInput(rows.get_input_port(1), "noise")
         builder.ExportOutput(outputs.get_output_port(0), "measured_pose")
         builder.ExportOutput(outputs.get_output_port(1), "measurement_valid")
@@ -164,6 +167,6 @@ def _delivery(p: NdiParameters) -> SymbolicVectorSystem:
     delivered = newer[_TIME] + p.latency <= t + 1e-9
     return SymbolicVectorSystem(
         time=t, state=[dummy], input=newer + older, dynamics=[0.0 * dummy],
-        output=[*(if_then_else(delivered, newer[i] + sigma[i] * newer[6 + i],
-                               older[i] + sigma[i] * older[6 + i]) for i in range(3)),
+        output=[*(if_then_else(delivered, newer[i] + sigma[i] * newer[3 + i],
+                               older[i] + sigma[i] * older[3 + i]) for i in range(3)),
                 if_then_else(delivered, newer[_VALID], older[_VALID])])
