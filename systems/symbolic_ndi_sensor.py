@@ -18,8 +18,6 @@ checks that both give the same samples to the last bit, open loop and closed loo
 
 from __future__ import annotations
 
-import math
-
 from pydrake.symbolic import Variable, if_then_else
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
@@ -31,7 +29,7 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
-from systems.ndi_sensor import NdiParameters
+from systems.ndi_sensor import NdiParameters, noisy_pose
 
 #: A held sample: the true pose (x, y, psi) and the standard normal noise (3) as sampled,
 #: the sample time [s] and the valid flag (1; 0 in the empty slot at the start).
@@ -109,11 +107,11 @@ class SymbolicNdiSensor(Diagram):
                                                [[0.0, _CLOCK_END], [1.0, 1.0]])))
         state = builder.AddNamedSystem("state", Demultiplexer([3, 3]))  # pose, velocities
         rows = builder.AddNamedSystem("rows", Multiplexer([3, 3, 2, _ROW]))
-        builder.Connect(state.get_output_port(0), rows.get_input_port(0))
         held = builder.AddNamedSystem("held", ZeroOrderHold(p.period, 2 * _ROW))
         split = builder.AddNamedSystem("held_rows", Demultiplexer([_ROW, _ROW]))
         model = builder.AddNamedSystem("model", _delivery(p))
         outputs = builder.AddNamedSystem("outputs", Demultiplexer([3, 1]))
+        builder.Connect(state.get_output_port(0), rows.get_input_port(0))
         builder.Connect(clock.get_output_port(0), rows.get_input_port(2))
         builder.Connect(split.get_output_port(0), rows.get_input_port(3))  # newer -> older
         builder.Connect(rows.get_output_port(0), held.get_input_port(0))
@@ -157,16 +155,17 @@ class SymbolicNdiSensor(Diagram):
 
 def _delivery(p: NdiParameters) -> SymbolicVectorSystem:
     """Inputs: the newer and the older held row (:data:`_ROW` each). Outputs: the
-    delivered (x, y, psi) plus sigma times its noise, and its valid flag."""
+    delivered :func:`~systems.ndi_sensor.noisy_pose` of its pose and noise, and its
+    valid flag."""
     t = Variable("t")
-    newer = [Variable(f"newer_{i}") for i in range(_ROW)]  # (created in row order, so
-    older = [Variable(f"older_{i}") for i in range(_ROW)]  # x + sigma n sums as before)
+    newer = [Variable(f"newer_{i}") for i in range(_ROW)]
+    older = [Variable(f"older_{i}") for i in range(_ROW)]
     dummy = Variable("unused_state")
-    sigma_xy, sigma_psi = p.position_rms / math.sqrt(2.0), math.radians(p.heading_rms_deg)
-    sigma = (sigma_xy, sigma_xy, sigma_psi)
     delivered = newer[_TIME] + p.latency <= t + 1e-9
+    # noisy_pose itself builds x + sigma n on the symbolic variables (the same expression,
+    # so the same IEEE operations, as the Python sensor).
     return SymbolicVectorSystem(
         time=t, state=[dummy], input=newer + older, dynamics=[0.0 * dummy],
-        output=[*(if_then_else(delivered, newer[i] + sigma[i] * newer[3 + i],
-                               older[i] + sigma[i] * older[3 + i]) for i in range(3)),
+        output=[*(if_then_else(delivered, a, b) for a, b in zip(
+                    noisy_pose(p, newer[:3], newer[3:6]), noisy_pose(p, older[:3], older[3:6]))),
                 if_then_else(delivered, newer[_VALID], older[_VALID])])
