@@ -93,12 +93,9 @@ class ControllerParameters:
                              f"got {self.estimator_beta}")
 
 
-_PI, _TAU = math.pi, 2 * math.pi
-
-
 def wrap_angle(a: float) -> float:
     """Angle wrapped into [-pi, pi)."""
-    return (a + _PI) % _TAU - _PI
+    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 # Points are indexable pairs (x, y): numpy rows or tuples. The controller passes
@@ -169,7 +166,7 @@ def los_course(waypoints: np.ndarray, index: int, position: np.ndarray,
     """
     s, e, _, alpha = segment_frame(waypoints[index - 1], waypoints[index], position,
                                    None if geometries is None else geometries[index])
-    return (alpha + math.atan2(-e, lookahead) + _PI) % _TAU - _PI, e  # (wrap_angle, inline)
+    return wrap_angle(alpha + math.atan2(-e, lookahead)), e
 
 
 def cross_track_distance(waypoints: np.ndarray, position: np.ndarray) -> np.ndarray | float:
@@ -230,12 +227,11 @@ def alpha_beta_step(estimate, measured, valid: bool, dt: float, alpha: float, be
     px, py, ppsi = x + dt * vx, y + dt * vy, psi + dt * vpsi
     if not valid:
         return px, py, wrap_angle(ppsi), vx, vy, vpsi
-    # (wrap_angle inline, here and below: the same operations without a call)
-    ex, ey, epsi = measured[0] - px, measured[1] - py, (measured[2] - ppsi + _PI) % _TAU - _PI
+    ex, ey, epsi = measured[0] - px, measured[1] - py, wrap_angle(measured[2] - ppsi)
     gap = dt if since is None else since
     fraction = beta * gap / dt
     gain = (_BETA_GAP_LIMIT if _BETA_GAP_LIMIT < fraction else fraction) / gap
-    return (px + alpha * ex, py + alpha * ey, (ppsi + alpha * epsi + _PI) % _TAU - _PI,
+    return (px + alpha * ex, py + alpha * ey, wrap_angle(ppsi + alpha * epsi),
             vx + gain * ex, vy + gain * ey, vpsi + gain * epsi)
 
 
@@ -311,7 +307,6 @@ def heading_for_force(force, psi: float, deadband: float) -> float:
     if math.hypot(force[0], force[1]) < deadband:
         return psi
     forward = math.atan2(force[1], force[0])
-    # (wrap_angle inline: the same operations without three calls)
-    backward = (forward + _PI + _PI) % _TAU - _PI
-    return forward if abs((forward - psi + _PI) % _TAU - _PI) <= abs(
-        (backward - psi + _PI) % _TAU - _PI) else backward
+    backward = wrap_angle(forward + math.pi)
+    return forward if abs(wrap_angle(forward - psi)) <= abs(wrap_angle(backward - psi)) \
+        else backward
