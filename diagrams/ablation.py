@@ -29,6 +29,7 @@ run that kills its worker twice is recorded as failed with that error.
 """
 
 import concurrent.futures
+import contextlib
 import copy
 import ctypes
 import dataclasses
@@ -616,26 +617,27 @@ def run_sweep(sweep: Sweep, out: Path,
 
 def _start_workers(executor: concurrent.futures.ProcessPoolExecutor) -> None:
     """Start a local pool's workers now (with Ctrl-C ignored, as :func:`_submit` does)."""
-    previous = signal.getsignal(signal.SIGINT)
-    ignore = threading.current_thread() is threading.main_thread()
-    if ignore:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
+    with _ctrl_c_ignored():
         for _ in range(executor._max_workers):
             executor.submit(_warm_up)
-    finally:
-        if ignore:
-            signal.signal(signal.SIGINT, previous)
 
 
 def _submit(executor, runs, marker_dir):
     """Submit every run (local workers are started with Ctrl-C ignored, as they would be)."""
+    with _ctrl_c_ignored():
+        return {executor.submit(run_one, r, marker_dir): r for r in runs}
+
+
+@contextlib.contextmanager
+def _ctrl_c_ignored():
+    """SIGINT ignored inside (in the main thread), so that the workers a pool spawns there
+    inherit SIG_IGN and a Ctrl-C reaches only the parent; restored on the way out."""
     previous = signal.getsignal(signal.SIGINT)
     ignore = threading.current_thread() is threading.main_thread()
     if ignore:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # spawned children inherit SIG_IGN
     try:
-        return {executor.submit(run_one, r, marker_dir): r for r in runs}
+        yield
     finally:
         if ignore:
             signal.signal(signal.SIGINT, previous)
