@@ -30,6 +30,7 @@ A map with ``targets`` (or a call with ``order``) is a multi-target mission
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import time
 from typing import Any, Callable
@@ -40,7 +41,7 @@ from planning.cost import TravelCost
 from planning.errors import PlanningError
 from planning.graph_search import dijkstra
 from planning.maklink import MaklinkGraph, build_maklink_graph
-from planning.maps import MapSpec, build_configuration_space
+from planning.maps import ConfigurationSpace, MapSpec, build_configuration_space
 from planning.terrain import build_terrain_graph
 from planning.visibility import shortest_path
 
@@ -235,13 +236,47 @@ def _length(path: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(np.asarray(path), axis=0), axis=1)))
 
 
+#: The configuration spaces and MAKLINK graphs of the maps planned last, by ``repr(spec)``.
+_NETWORKS: collections.OrderedDict[str, list] = collections.OrderedDict()
+_NETWORKS_KEPT = 16
+
+
+def network(spec: MapSpec, graph: bool = True
+            ) -> tuple[ConfigurationSpace, MaklinkGraph | None]:
+    """The configuration space and the MAKLINK graph of a map, each built once per process.
+
+    Both depend on the map alone (its obstacles, radius, start and goal, given links),
+    not on a seed, so a sweep that plans one map many times (``diagrams.ablation``)
+    builds them on its first run only: about 12 ms of a 40 ms plan on the textbook map.
+    The key is ``repr(spec)``, so two maps share them only when every coordinate is the
+    same float (a -0.0 is not a 0.0 here). The last 16 maps are kept. The graph is
+    shared: its ``nodes`` array is read-only, and its other fields are tuples and a
+    dict that the planners only read. With ``graph=False`` only the configuration
+    space is built (the visibility planner needs no graph).
+    """
+    key = repr(spec)
+    entry = _NETWORKS.get(key)
+    if entry is None:
+        entry = [build_configuration_space(spec), None]
+        _NETWORKS[key] = entry
+        if len(_NETWORKS) > _NETWORKS_KEPT:
+            _NETWORKS.popitem(last=False)
+    else:
+        _NETWORKS.move_to_end(key)
+    if graph and entry[1] is None:
+        built = build_maklink_graph(entry[0])  # a MapError is raised each time, not kept
+        built.nodes.setflags(write=False)
+        entry[1] = built
+    return entry[0], entry[1]
+
+
 def _plan(spec, planner, seed, aco_options, cost: TravelCost, t0: float) -> PlanResult:
-    cspace = build_configuration_space(spec)
     if planner == "visibility":
+        cspace, _ = network(spec, graph=False)
         path, length = shortest_path(cspace)
         return PlanResult(planner, path, length, [], time.perf_counter() - t0)
 
-    graph = build_maklink_graph(cspace)
+    _, graph = network(spec)
     if not cost.uniform:
         graph = build_terrain_graph(graph, cost)
     if planner not in MAKLINK_PLANNERS:

@@ -226,7 +226,11 @@ class WaypointController(LeafSystem):
         path, targets, geometries, cosines = self._route_cache.Eval(context)
         measured = self._pose_port.Eval(context).tolist()
         valid = self._valid_port.Eval(context).tolist()[0] > 0.5  # (a Python bool)
-        memory = context.get_discrete_state().get_value(self._memory_index).tolist()
+        # discrete_state starts as a copy of the context's discrete state (Drake fills it
+        # before calling the handler): the memory group is read from it and written back
+        # through the same view, one pydrake call for both.
+        memory_view = discrete_state.get_mutable_value(self._memory_index)
+        memory = memory_view.tolist()
         # The estimate (pose, world velocity, started flag, time since the last valid
         # sample [s]), then the status (active waypoint, reached) and the mission status.
         x, y, psi, vx, vy, r, started, lost, index0, reached0, count0, dwell0 = memory
@@ -345,7 +349,7 @@ class WaypointController(LeafSystem):
                 thrusts = self._allocator.allocate_floats(wrench, self._jets.max_thrust)
             count = float(count)
         # (discrete_state starts as a copy of the state: unchanged groups need no write)
-        discrete_state.get_mutable_value(self._memory_index)[:] = (
+        memory_view[:] = (
             x, y, psi, vx, vy, r, started, lost, index, reached, count, dwell)
         if index != index0 or reached != reached0:
             discrete_state.get_mutable_value(self._status_index)[:] = (index, reached)
