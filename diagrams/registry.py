@@ -43,6 +43,13 @@ Port contracts (name: size; "abstract" is an N x 2 waypoint array [m]):
   ``acceleration`` (2) [m/s^2] (connected to the plant's ``current_acceleration``
   when both have it); a factory may return None (kind ``none``: no current).
 
+A factory may also add its subsystem's leaf systems straight to
+``build.builder`` and return a :class:`systems.inlined.InlinedSubsystem` (the
+ports by name) instead of a nested Diagram: the built-in symbolic plants and
+sensor do when ``build.inline`` is True (the default of ``MakeSimulationDiagram``),
+which saves Drake a level of recursion on every step. A user's factory may ignore
+``build.inline`` and return a System.
+
 Kinds registered in a Python session exist in that process only: a sweep's
 ``spawn`` workers see the built-in kinds and those registered by modules they
 import.
@@ -63,6 +70,7 @@ from planning.maps import MapSpec, water_region
 from planning.planners import planner_names
 from systems.amphibious_plant import AmphibiousPlant
 from systems.ideal_sensor import IdealSensor
+from systems.inlined import InlinedSubsystem
 from systems.ndi_sensor import NdiSensor
 from systems.symbolic_ndi_sensor import SymbolicNdiSensor
 from systems.planner_system import PlannerSystem
@@ -120,11 +128,15 @@ class BuildContext:
         scenario: the whole (validated) scenario.
         map: the scenario's map, resolved (lengths in m).
         builder: the diagram builder (for factories that add helper systems).
+        inline: whether a factory that can should add its leaf systems to ``builder``
+            and return an :class:`~systems.inlined.InlinedSubsystem` (True), or return
+            a nested Diagram (False).
     """
 
     scenario: Any
     map: MapSpec
     builder: DiagramBuilder
+    inline: bool = True
     _random_feeds: list = dataclasses.field(default_factory=list)
 
     @property
@@ -206,7 +218,7 @@ def check_kind(slot: str, kind: Any) -> None:
 def _check_ports(slot: str, kind: str, system) -> None:
     contract = SLOTS[slot]
     where = f"{slot}.kind {kind!r}"
-    if not isinstance(system, System):
+    if not isinstance(system, (System, InlinedSubsystem)):
         raise ScenarioError(f"{where}: the factory returned {type(system).__name__}, not a Drake "
                             f"system (a {slot} has {contract.describe()})")
     for ports, has, get, direction in (
@@ -276,14 +288,22 @@ def _planner_system(section, build: BuildContext):
 def _water_plant(section, build: BuildContext):
     # The symbolic twin of WaterPlant (same equations, evaluated in C++; tested against it),
     # without current ports in still water (fewer operations, the same values).
-    return SymbolicWaterPlant(section.sphere, section.jets, build.start_pose,
-                              current=_has_current(build))
+    return _built(build, "plant", SymbolicWaterPlant, section.sphere, section.jets,
+                  build.start_pose, current=_has_current(build))
 
 
 def _land_plant(section, build: BuildContext):
     # The symbolic twin of LandPlant (same equations, evaluated in C++; tested against it).
-    return SymbolicLandPlant(section.sphere, section.jets, section.land, build.start_pose,
-                             current=_has_current(build))
+    return _built(build, "plant", SymbolicLandPlant, section.sphere, section.jets, section.land,
+                  build.start_pose, current=_has_current(build))
+
+
+def _built(build: BuildContext, slot: str, cls, *args, **kwargs):
+    """``cls(*args)``, or with ``build.inline`` its leaves added to the builder as ``slot/...``
+    (``cls.inline``: the same values, without a nested Diagram)."""
+    if build.inline:
+        return cls.inline(build.builder, slot, *args, **kwargs)
+    return cls(*args, **kwargs)
 
 
 def _has_current(build: BuildContext) -> bool:
@@ -303,7 +323,7 @@ def _ndi_sensor(section, build: BuildContext):
     # tested against NdiSensor); dropouts and occlusion zones need the Python NdiSensor.
     if not SymbolicNdiSensor.supports(section.ndi):
         return _python_ndi_sensor(section, build)
-    sensor = SymbolicNdiSensor(section.ndi)
+    sensor = _built(build, "sensor", SymbolicNdiSensor, section.ndi)
     build.feed_random(sensor.get_noise_input_port(), RandomDistribution.kGaussian,
                       section.ndi.period, "sensor_noise")
     return sensor

@@ -39,6 +39,7 @@ from diagrams.scenario import Scenario, ScenarioError, footprint_map, resolve_ma
 from planning.io import atomic_write, atomic_write_json, atomic_write_text
 from planning.maps import MapSpec
 from systems.guidance import cross_track_distance
+from systems.inlined import InlinedSubsystem
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "psi", "u", "v", "r", "x_meas", "y_meas", "psi_meas",
                       "valid", "jet_1", "jet_2", "jet_3", "jet_4", "mode")
@@ -100,7 +101,7 @@ class SignalLog:
 
 
 def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
-                          meshcat=None) -> SimulationDiagram:
+                          meshcat=None, inline: bool = True) -> SimulationDiagram:
     """Build the closed-loop diagram of a scenario.
 
     Each slot (planner, plant, sensor, controller, current) is filled from its
@@ -112,6 +113,11 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
         base_dir: folder for a relative ``map.file``; default the working folder.
         meshcat: a ``pydrake.geometry.Meshcat`` for the live view (``--meshcat``), or None:
             then the diagram has no Meshcat work (replays are written from the logs).
+        inline: the built-in symbolic plants and sensor as their leaf systems in this
+            diagram (``plant/dynamics``, ``sensor/held``, ...; ``systems["plant"]`` is
+            then a :class:`systems.inlined.InlinedSubsystem`), which makes a run about
+            9 % cheaper for Drake; False nests each in a Diagram of its own (a subsystem
+            named ``plant``). The same values either way.
 
     Raises:
         ValueError: for a bad map, kind or parameter (MapError, ScenarioError, ...).
@@ -120,10 +126,13 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
     spec = footprint_map(resolve_map(s.map, Path.cwd() if base_dir is None else base_dir),
                          s.plant.sphere.radius, s.planner.plan_for_hull)
     builder = DiagramBuilder()
-    build = registry.BuildContext(s, spec, builder)
+    build = registry.BuildContext(s, spec, builder, inline=inline)
     systems: dict[str, Any] = {}
 
     def add(name: str, system):
+        if isinstance(system, InlinedSubsystem):  # its leaves are in the builder already
+            systems[name] = system
+            return system
         system.set_name(name)
         systems[name] = builder.AddSystem(system)
         return system
@@ -229,6 +238,12 @@ class SimulationResult:
     target_flags: np.ndarray | None = None
 
 
+def eval_output(port, root_context) -> np.ndarray:
+    """An output port's value, evaluated in the context of the system that owns it (a
+    slot's port may belong to a leaf of an inlined subsystem, not to the slot's handle)."""
+    return port.Eval(port.get_system().GetMyContextFromRoot(root_context))
+
+
 def signed_clearance(spec: MapSpec, xy: np.ndarray, radius: float) -> np.ndarray:
     """Distance [m] from each disc of ``radius`` [m] at xy (K x 2) to the nearest real obstacle
     or wall; negative when they overlap (by the depth of the overlap)."""
@@ -253,15 +268,16 @@ def signed_clearances(spec: MapSpec, xy: np.ndarray, radii) -> list[np.ndarray]:
 
 
 def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
-        graphviz: bool = True) -> SimulationResult:
+        graphviz: bool = True, inline: bool = True) -> SimulationResult:
     """Build and simulate a scenario until the goal is reached or the duration ends.
 
     ``meshcat``: show the run live there (see :func:`MakeSimulationDiagram`).
     ``graphviz``: False leaves ``SimulationResult.graphviz`` empty (a sweep, which keeps
     only summaries, saves the 2-4 ms of Drake's GetGraphvizString a run).
+    ``inline``: see :func:`MakeSimulationDiagram` (the same results either way).
     """
     # Build the diagram and a context seeded from the scenario's one seed.
-    built = MakeSimulationDiagram(scenario, base_dir, meshcat)
+    built = MakeSimulationDiagram(scenario, base_dir, meshcat, inline)
     diagram, s = built.diagram, scenario
     simulator = Simulator(diagram)
     ApplySimulatorConfig(s.simulator_config, simulator)
@@ -319,7 +335,7 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
 
     spec = built.map
     xy = state[:, :2]
-    final_xy = plant.GetOutputPort("state").Eval(plant.GetMyContextFromRoot(context))[:2]
+    final_xy = eval_output(plant.GetOutputPort("state"), context)[:2]
     reached = bool(status_port.Eval(controller_context)[1] > 0.5)
     # A mission's targets, from the planner's flags and the controller's count.
     target_waypoints = list(getattr(plan_result, "target_waypoints", None) or [])

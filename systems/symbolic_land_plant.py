@@ -73,7 +73,15 @@ class SymbolicLandPlant(SymbolicPlanarPlant):
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters, land: LandParameters,
                  initial_pose=(0.0, 0.0, 0.0), current: bool = True):
-        super().__init__(5, lambda x, command, current, acceleration: (
+        super().__init__(*self.definition(sphere, jets, land, initial_pose, current))
+
+    @staticmethod
+    def definition(sphere: SphereParameters, jets: JetParameters, land: LandParameters,
+                   initial_pose=(0.0, 0.0, 0.0), current: bool = True):
+        """(num_states, model, initial_pose, current) for these arguments: what the Diagram
+        and :meth:`inline` (``SymbolicLandPlant.inline(builder, name, sphere, jets, land,
+        ...)``) build."""
+        return (5, lambda x, command, current, acceleration: (
             land_dynamics(sphere, jets, land, x, command),
             [x[0], x[1], x[2], x[3], Expression(0.0), x[4]]), initial_pose, current)
 

@@ -29,6 +29,7 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
+from systems.inlined import InlinedSubsystem
 from systems.ndi_sensor import NdiParameters, noisy_pose
 
 #: A held sample: the true pose (x, y, psi) and the standard normal noise (3) as sampled,
@@ -38,7 +39,23 @@ _TIME, _VALID = 6, 7
 _CLOCK_END = 1e12  # the clock's line t -> t ends here [s] (a TrajectorySource holds its end)
 
 
-class SymbolicNdiSensor(Diagram):
+class _NdiSensorPorts:
+    """The port getters of the sensor, by name (the Diagram and its inlined form)."""
+
+    def get_state_input_port(self):
+        return self.GetInputPort("state")
+
+    def get_noise_input_port(self):
+        return self.GetInputPort("noise")
+
+    def get_measured_pose_output_port(self):
+        return self.GetOutputPort("measured_pose")
+
+    def get_measurement_valid_output_port(self):
+        return self.GetOutputPort("measurement_valid")
+
+
+class SymbolicNdiSensor(_NdiSensorPorts, Diagram):
     """Sampled, noisy, delayed pose measurement, without dropouts, in Drake primitives.
 
     Inside: ``held``, a ``ZeroOrderHold`` at the sampling rate of two rows: the
@@ -95,34 +112,27 @@ class SymbolicNdiSensor(Diagram):
 
     def __init__(self, parameters: NdiParameters):
         super().__init__()
-        reason = self.unsupported(parameters)
-        if reason:
-            raise ValueError(f"sensor.ndi: SymbolicNdiSensor needs {reason}; "
-                             "use NdiSensor")
-        p = parameters
+        self.require_supported(parameters)
         builder = DiagramBuilder()
-        # The clock gives (t, 1): the sample time and the valid flag of every sample.
-        clock = builder.AddNamedSystem("clock", TrajectorySource(
-            PiecewisePolynomial.FirstOrderHold([0.0, _CLOCK_END],
-                                               [[0.0, _CLOCK_END], [1.0, 1.0]])))
-        state = builder.AddNamedSystem("state", Demultiplexer([3, 3]))  # pose, velocities
-        rows = builder.AddNamedSystem("rows", Multiplexer([3, 3, 2, _ROW]))
-        held = builder.AddNamedSystem("held", ZeroOrderHold(p.period, 2 * _ROW))
-        split = builder.AddNamedSystem("held_rows", Demultiplexer([_ROW, _ROW]))
-        model = builder.AddNamedSystem("model", _delivery(p))
-        outputs = builder.AddNamedSystem("outputs", Demultiplexer([3, 1]))
-        builder.Connect(state.get_output_port(0), rows.get_input_port(0))
-        builder.Connect(clock.get_output_port(0), rows.get_input_port(2))
-        builder.Connect(split.get_output_port(0), rows.get_input_port(3))  # newer -> older
-        builder.Connect(rows.get_output_port(0), held.get_input_port(0))
-        builder.Connect(held.get_output_port(0), split.get_input_port(0))
-        builder.Connect(held.get_output_port(0), model.get_input_port(0))
-        builder.Connect(model.get_output_port(0), outputs.get_input_port(0))
-        builder.ExportInput(state.get_input_port(0), "state")
-        builder.ExportInput(rows.get_input_port(1), "noise")
-        builder.ExportOutput(outputs.get_output_port(0), "measured_pose")
-        builder.ExportOutput(outputs.get_output_port(1), "measurement_valid")
+        parts = _add_sensor_systems(builder, "", parameters)
+        for name, port in parts.inputs.items():
+            builder.ExportInput(port, name)
+        for name, port in parts.outputs.items():
+            builder.ExportOutput(port, name)
         builder.BuildInto(self)
+
+    @classmethod
+    def inline(cls, builder: DiagramBuilder, name: str,
+               parameters: NdiParameters) -> "InlinedNdiSensor":
+        """The same sensor built into ``builder`` as its leaf systems (``<name>/clock``,
+        ``<name>/held``, ...), not as a nested Diagram: the same samples, with less work
+        per step for Drake (see :mod:`systems.inlined`).
+
+        Raises:
+            ValueError: as the constructor.
+        """
+        cls.require_supported(parameters)
+        return InlinedNdiSensor(name, _add_sensor_systems(builder, f"{name}/", parameters))
 
     @staticmethod
     def unsupported(parameters: NdiParameters) -> str:
@@ -136,21 +146,61 @@ class SymbolicNdiSensor(Diagram):
         return ""
 
     @classmethod
+    def require_supported(cls, parameters: NdiParameters) -> None:
+        """Raise ValueError, saying why, when these parameters need the Python NdiSensor."""
+        reason = cls.unsupported(parameters)
+        if reason:
+            raise ValueError(f"sensor.ndi: SymbolicNdiSensor needs {reason}; "
+                             "use NdiSensor")
+
+    @classmethod
     def supports(cls, parameters: NdiParameters) -> bool:
         """True when this sensor models ``parameters`` exactly as NdiSensor does."""
         return not cls.unsupported(parameters)
 
-    def get_state_input_port(self):
-        return self.GetInputPort("state")
 
-    def get_noise_input_port(self):
-        return self.GetInputPort("noise")
 
-    def get_measured_pose_output_port(self):
-        return self.GetOutputPort("measured_pose")
+class _SensorParts:
+    """The leaves :func:`_add_sensor_systems` added, and the ports the sensor exports."""
 
-    def get_measurement_valid_output_port(self):
-        return self.GetOutputPort("measurement_valid")
+    def __init__(self, leaves, inputs, outputs):
+        self.leaves, self.inputs, self.outputs = leaves, inputs, outputs
+
+
+def _add_sensor_systems(builder: DiagramBuilder, prefix: str, p: NdiParameters) -> _SensorParts:
+    """Add the sensor's leaves to ``builder`` (named ``prefix`` + part) and connect them:
+    the nested Diagram and the inlined form are both built here."""
+    # The clock gives (t, 1): the sample time and the valid flag of every sample.
+    clock = builder.AddNamedSystem(f"{prefix}clock", TrajectorySource(
+        PiecewisePolynomial.FirstOrderHold([0.0, _CLOCK_END],
+                                           [[0.0, _CLOCK_END], [1.0, 1.0]])))
+    state = builder.AddNamedSystem(f"{prefix}state", Demultiplexer([3, 3]))  # pose, velocities
+    rows = builder.AddNamedSystem(f"{prefix}rows", Multiplexer([3, 3, 2, _ROW]))
+    held = builder.AddNamedSystem(f"{prefix}held", ZeroOrderHold(p.period, 2 * _ROW))
+    split = builder.AddNamedSystem(f"{prefix}held_rows", Demultiplexer([_ROW, _ROW]))
+    model = builder.AddNamedSystem(f"{prefix}model", _delivery(p))
+    outputs = builder.AddNamedSystem(f"{prefix}outputs", Demultiplexer([3, 1]))
+    builder.Connect(state.get_output_port(0), rows.get_input_port(0))
+    builder.Connect(clock.get_output_port(0), rows.get_input_port(2))
+    builder.Connect(split.get_output_port(0), rows.get_input_port(3))  # newer -> older
+    builder.Connect(rows.get_output_port(0), held.get_input_port(0))
+    builder.Connect(held.get_output_port(0), split.get_input_port(0))
+    builder.Connect(held.get_output_port(0), model.get_input_port(0))
+    builder.Connect(model.get_output_port(0), outputs.get_input_port(0))
+    return _SensorParts(
+        [clock, state, rows, held, split, model, outputs],
+        {"state": state.get_input_port(0), "noise": rows.get_input_port(1)},
+        {"measured_pose": outputs.get_output_port(0),
+         "measurement_valid": outputs.get_output_port(1)})
+
+
+class InlinedNdiSensor(_NdiSensorPorts, InlinedSubsystem):
+    """A :class:`SymbolicNdiSensor` built into the caller's diagram (its ``inline``): the
+    same ports, its held samples in the ``<name>/held`` leaf."""
+
+    def __init__(self, name: str, parts: _SensorParts):
+        held = next(s for s in parts.leaves if s.get_name().endswith("/held"))
+        super().__init__(name, parts.inputs, parts.outputs, held, parts.leaves)
 
 
 def _delivery(p: NdiParameters) -> SymbolicVectorSystem:

@@ -11,13 +11,38 @@ from pydrake.systems.primitives import (
     SymbolicVectorSystem,
 )
 
+from systems.inlined import InlinedSubsystem
+
 #: Inputs of every symbolic plant, in the order of its symbolic input vector.
 JET_INPUTS = 4  # commanded jet thrusts [N]
 CURRENT_INPUTS = 2  # world-frame water velocity (vx, vy) [m/s]
 CURRENT_ACCELERATION_INPUTS = 2  # its time derivative [m/s^2]
 
 
-class SymbolicPlanarPlant(Diagram):
+class _PlanarPlantPorts:
+    """The port getters of a planar plant, by name (the Diagram and its inlined form)."""
+
+    def get_jet_thrusts_input_port(self):
+        return self.GetInputPort("jet_thrusts")
+
+    def get_current_input_port(self):
+        """The current's input port (a plant built with ``current=False`` has none)."""
+        return self.GetInputPort("current")
+
+    def get_current_acceleration_input_port(self):
+        return self.GetInputPort("current_acceleration")
+
+    def get_state_output_port(self):
+        return self.GetOutputPort("state")
+
+    def get_pose_output_port(self):
+        return self.GetOutputPort("pose")
+
+    def get_mode_output_port(self):
+        return self.GetOutputPort("mode")
+
+
+class SymbolicPlanarPlant(_PlanarPlantPorts, Diagram):
     """A ``SymbolicVectorSystem`` with continuous state, wrapped to have a planar plant's ports.
 
     The dynamics and outputs are symbolic expressions, evaluated by Drake in C++
@@ -73,70 +98,37 @@ class SymbolicPlanarPlant(Diagram):
 
     def __init__(self, num_states: int, model, initial_pose=(0.0, 0.0, 0.0), current=True):
         super().__init__()
-        self._num_states = num_states
-        self._offset = np.zeros(num_states)
-        self._offset[:3] = [float(v) for v in initial_pose]
-        self._has_current = bool(current)
-        z = variables("x", num_states)
-        jets = variables("jet", JET_INPUTS)
-        if self._has_current:
-            water = variables("current", CURRENT_INPUTS)
-            water_acceleration = variables("current_acceleration", CURRENT_ACCELERATION_INPUTS)
-            inputs = np.concatenate([jets, water, water_acceleration])
-        else:  # still water: the equations with a zero current, and no ports for it
-            water, water_acceleration = [0.0] * CURRENT_INPUTS, [0.0] * CURRENT_ACCELERATION_INPUTS
-            inputs = jets
-        x = np.array([z[i] + self._offset[i] if self._offset[i] else z[i]
-                      for i in range(num_states)], dtype=object)
-        dynamics, state_output = model(x, jets, water, water_acceleration)
-        if len(dynamics) != num_states or len(state_output) != 6:
-            raise ValueError("symbolic plant: expected one derivative per state and "
-                             "6 state outputs")
-        output = np.concatenate([np.asarray(state_output, dtype=object),
-                                 np.asarray(state_output[:3], dtype=object),
-                                 np.array([Expression(float(self.MODE))], dtype=object)])
         builder = DiagramBuilder()
-        self._dynamics = builder.AddNamedSystem("dynamics", SymbolicVectorSystem(
-            state=z, input=inputs, dynamics=np.asarray(dynamics, dtype=object), output=output))
-        demux = builder.AddNamedSystem("outputs", Demultiplexer([6, 3, 1]))
-        builder.Connect(self._dynamics.get_output_port(0), demux.get_input_port(0))
-        if self._has_current:
-            mux = builder.AddNamedSystem("inputs", Multiplexer(
-                [JET_INPUTS, CURRENT_INPUTS, CURRENT_ACCELERATION_INPUTS]))
-            builder.Connect(mux.get_output_port(0), self._dynamics.get_input_port(0))
-            builder.ExportInput(mux.get_input_port(0), "jet_thrusts")
-            builder.ExportInput(mux.get_input_port(1), "current")
-            builder.ExportInput(mux.get_input_port(2), "current_acceleration")
-        else:
-            builder.ExportInput(self._dynamics.get_input_port(0), "jet_thrusts")
-        builder.ExportOutput(demux.get_output_port(0), "state")
-        builder.ExportOutput(demux.get_output_port(1), "pose")
-        builder.ExportOutput(demux.get_output_port(2), "mode")
+        parts = _add_plant_systems(builder, "", num_states, model, initial_pose, current,
+                                   self.MODE)
+        self._num_states, self._offset, self._has_current = \
+            num_states, parts.offset, parts.has_current
+        self._dynamics = parts.dynamics
+        for name, port in parts.inputs.items():
+            builder.ExportInput(port, name)
+        for name, port in parts.outputs.items():
+            builder.ExportOutput(port, name)
         builder.BuildInto(self)
 
+    @classmethod
+    def inline(cls, builder: DiagramBuilder, name: str, *args, **kwargs) -> "InlinedPlanarPlant":
+        """The same plant built into ``builder`` as its leaf systems (``<name>/dynamics``,
+        ``<name>/outputs`` and, with current ports, ``<name>/inputs``), not as a nested
+        Diagram: the same values, with less work per step for Drake (see
+        :mod:`systems.inlined`). The arguments are the class's own."""
+        num_states, model, initial_pose, current = cls.definition(*args, **kwargs)
+        parts = _add_plant_systems(builder, f"{name}/", num_states, model, initial_pose,
+                                   current, cls.MODE)
+        return InlinedPlanarPlant(name, parts, cls.MODE)
+
+    @staticmethod
+    def definition(*args, **kwargs):
+        """(num_states, model, initial_pose, current) of a subclass's constructor arguments:
+        what :meth:`inline` builds (subclasses that support it define it)."""
+        raise NotImplementedError("this plant class has no inline form")
+
     def _rest(self, pose) -> np.ndarray:
-        x = np.zeros(self._num_states)
-        x[:3] = pose
-        return x
-
-    def get_jet_thrusts_input_port(self):
-        return self.GetInputPort("jet_thrusts")
-
-    def get_current_input_port(self):
-        """The current's input port (a plant built with ``current=False`` has none)."""
-        return self.GetInputPort("current")
-
-    def get_current_acceleration_input_port(self):
-        return self.GetInputPort("current_acceleration")
-
-    def get_state_output_port(self):
-        return self.GetOutputPort("state")
-
-    def get_pose_output_port(self):
-        return self.GetOutputPort("pose")
-
-    def get_mode_output_port(self):
-        return self.GetOutputPort("mode")
+        return rest_state(self._num_states, pose)
 
     def dynamics_system(self) -> SymbolicVectorSystem:
         """The SymbolicVectorSystem inside (its context holds the continuous state)."""
@@ -146,6 +138,91 @@ class SymbolicPlanarPlant(Diagram):
         """Set (x, y, psi) in this plant's context, at rest (and, in water, with idle jets)."""
         self.GetMutableSubsystemContext(self._dynamics, context).SetContinuousState(
             self._rest(pose) - self._offset)
+
+
+def rest_state(num_states: int, pose) -> np.ndarray:
+    """The state at rest at (x, y, psi): the pose, then zeros."""
+    x = np.zeros(num_states)
+    x[:3] = pose
+    return x
+
+
+class _PlantParts:
+    """The leaves :func:`_add_plant_systems` added, and the ports a planar plant exports."""
+
+    def __init__(self, dynamics, leaves, inputs, outputs, offset, has_current):
+        self.dynamics, self.leaves = dynamics, leaves
+        self.inputs, self.outputs = inputs, outputs
+        self.offset, self.has_current = offset, has_current
+
+
+def _add_plant_systems(builder: DiagramBuilder, prefix: str, num_states: int, model,
+                       initial_pose, current: bool, mode: float) -> _PlantParts:
+    """Add a symbolic planar plant's leaves to ``builder`` (named ``prefix`` + part) and
+    connect them: the nested Diagram and the inlined form are both built here."""
+    offset = np.zeros(num_states)
+    offset[:3] = [float(v) for v in initial_pose]
+    has_current = bool(current)
+    z = variables("x", num_states)
+    jets = variables("jet", JET_INPUTS)
+    if has_current:
+        water = variables("current", CURRENT_INPUTS)
+        water_acceleration = variables("current_acceleration", CURRENT_ACCELERATION_INPUTS)
+        inputs = np.concatenate([jets, water, water_acceleration])
+    else:  # still water: the equations with a zero current, and no ports for it
+        water, water_acceleration = [0.0] * CURRENT_INPUTS, [0.0] * CURRENT_ACCELERATION_INPUTS
+        inputs = jets
+    x = np.array([z[i] + offset[i] if offset[i] else z[i] for i in range(num_states)],
+                 dtype=object)
+    dynamics, state_output = model(x, jets, water, water_acceleration)
+    if len(dynamics) != num_states or len(state_output) != 6:
+        raise ValueError("symbolic plant: expected one derivative per state and "
+                         "6 state outputs")
+    output = np.concatenate([np.asarray(state_output, dtype=object),
+                             np.asarray(state_output[:3], dtype=object),
+                             np.array([Expression(float(mode))], dtype=object)])
+    system = builder.AddNamedSystem(f"{prefix}dynamics", SymbolicVectorSystem(
+        state=z, input=inputs, dynamics=np.asarray(dynamics, dtype=object), output=output))
+    demux = builder.AddNamedSystem(f"{prefix}outputs", Demultiplexer([6, 3, 1]))
+    builder.Connect(system.get_output_port(0), demux.get_input_port(0))
+    leaves = [system, demux]
+    if has_current:
+        mux = builder.AddNamedSystem(f"{prefix}inputs", Multiplexer(
+            [JET_INPUTS, CURRENT_INPUTS, CURRENT_ACCELERATION_INPUTS]))
+        builder.Connect(mux.get_output_port(0), system.get_input_port(0))
+        leaves.append(mux)
+        ports_in = {"jet_thrusts": mux.get_input_port(0), "current": mux.get_input_port(1),
+                    "current_acceleration": mux.get_input_port(2)}
+    else:
+        ports_in = {"jet_thrusts": system.get_input_port(0)}
+    ports_out = {"state": demux.get_output_port(0), "pose": demux.get_output_port(1),
+                 "mode": demux.get_output_port(2)}
+    return _PlantParts(system, leaves, ports_in, ports_out, offset, has_current)
+
+
+class InlinedPlanarPlant(_PlanarPlantPorts, InlinedSubsystem):
+    """A :class:`SymbolicPlanarPlant` built into the caller's diagram (its ``inline``):
+    the same ports and methods, the continuous state in the ``<name>/dynamics`` leaf."""
+
+    #: As SymbolicPlanarPlant: its current ports (when it has them) must be connected.
+    REQUIRES_CURRENT_INPUTS = True
+
+    def __init__(self, name: str, parts: _PlantParts, mode: float):
+        super().__init__(name, parts.inputs, parts.outputs, parts.dynamics, parts.leaves)
+        self.MODE = mode
+        self._dynamics = parts.dynamics
+        self._offset = parts.offset
+        self._num_states = len(parts.offset)
+
+    def dynamics_system(self) -> SymbolicVectorSystem:
+        """The SymbolicVectorSystem (its context holds the continuous state)."""
+        return self._dynamics
+
+    def set_pose(self, context, pose) -> None:
+        """Set (x, y, psi) at rest; ``context`` is the dynamics leaf's
+        (:meth:`GetMyMutableContextFromRoot`)."""
+        context.SetContinuousState(rest_state(self._num_states, pose) - self._offset)
+
 
 
 def variables(name: str, size: int) -> np.ndarray:

@@ -86,7 +86,15 @@ class SymbolicWaterPlant(SymbolicPlanarPlant):
 
     def __init__(self, sphere: SphereParameters, jets: JetParameters,
                  initial_pose=(0.0, 0.0, 0.0), current: bool = True):
-        super().__init__(10, lambda x, command, current, acceleration: (
+        super().__init__(*self.definition(sphere, jets, initial_pose, current))
+
+    @staticmethod
+    def definition(sphere: SphereParameters, jets: JetParameters,
+                   initial_pose=(0.0, 0.0, 0.0), current: bool = True):
+        """(num_states, model, initial_pose, current) for these arguments: what the Diagram
+        and :meth:`inline` (``SymbolicWaterPlant.inline(builder, name, sphere, jets, ...)``)
+        build."""
+        return (10, lambda x, command, current, acceleration: (
             water_dynamics(sphere, jets, x, command, current, acceleration), x[:6]),
             initial_pose, current)
 

@@ -23,7 +23,7 @@ from diagrams.registry import register_plant
 from diagrams.scenario import load_scenario
 from diagrams.simulation import MakeSimulationDiagram, run
 from systems.allocation import JetAllocator
-from systems.symbolic_ndi_sensor import SymbolicNdiSensor
+from systems.symbolic_ndi_sensor import InlinedNdiSensor
 from systems.water_plant import WaterPlant
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -64,7 +64,7 @@ def _symbolic_and_python(overrides):
     the symbolic sensor."""
     text = overrides % "ndi"
     scenario, base = load_scenario(WATER, text)
-    assert isinstance(MakeSimulationDiagram(scenario, base).systems["sensor"], SymbolicNdiSensor)
+    assert isinstance(MakeSimulationDiagram(scenario, base).systems["sensor"], InlinedNdiSensor)
     return _run(text).trajectory, _run(overrides % "ndi-python").trajectory
 
 

@@ -22,7 +22,7 @@ from diagrams.registry import register_current, register_plant
 from diagrams.scenario import load_scenario
 from diagrams.simulation import MakeSimulationDiagram, run
 from systems.symbolic_land_plant import SymbolicLandPlant
-from systems.symbolic_ndi_sensor import SymbolicNdiSensor
+from systems.symbolic_ndi_sensor import InlinedNdiSensor
 from systems.symbolic_water_plant import SymbolicWaterPlant
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -71,7 +71,7 @@ def test_symbolic_sensor_closes_the_loop_as_the_python_sensor(ndi):
     short = "{simulation_duration: 6.0, planner: {kind: dijkstra}, sensor: {kind: %s, ndi: %s}}"
     scenario, base = load_scenario(WATER, short % ("ndi", ndi))
     assert isinstance(MakeSimulationDiagram(scenario, base).systems["sensor"],
-                      SymbolicNdiSensor)
+                      InlinedNdiSensor)
     fast = _trajectory(WATER, short % ("ndi", ndi))
     slow = _trajectory(WATER, short % ("ndi-python", ndi))
     assert np.array_equal(fast.trajectory, slow.trajectory, equal_nan=True)

@@ -10,7 +10,7 @@ from pydrake.systems.primitives import LogVectorOutput, RandomSource, Sine
 from diagrams.scenario import load_scenario
 from diagrams.simulation import MakeSimulationDiagram, run
 from systems.ndi_sensor import NdiParameters, NdiSensor, delivered_sample, noisy_pose
-from systems.symbolic_ndi_sensor import SymbolicNdiSensor
+from systems.symbolic_ndi_sensor import InlinedNdiSensor, SymbolicNdiSensor
 from tests.conftest import ROOT
 
 SCENARIOS = ROOT / "scenarios"
@@ -85,7 +85,7 @@ def test_a_closed_loop_run_is_the_same_with_either_sensor():
     path = SCENARIOS / "paper-textbook-water.yaml"
     fast, base = load_scenario(path, "{simulation_duration: 6.0}")
     slow, _ = load_scenario(path, "{simulation_duration: 6.0, sensor: {kind: ndi-python}}")
-    assert isinstance(MakeSimulationDiagram(fast, base).systems["sensor"], SymbolicNdiSensor)
+    assert isinstance(MakeSimulationDiagram(fast, base).systems["sensor"], InlinedNdiSensor)
     assert isinstance(MakeSimulationDiagram(slow, base).systems["sensor"], NdiSensor)
     a, b = run(scenario=fast, base_dir=base), run(scenario=slow, base_dir=base)
     assert np.array_equal(a.trajectory, b.trajectory, equal_nan=True)
