@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import sys
 import time
 from typing import Any, Callable
 
@@ -249,12 +250,17 @@ def network(spec: MapSpec, graph: bool = True
     not on a seed, so a sweep that plans one map many times (``diagrams.ablation``)
     builds them on its first run only: about 12 ms of a 40 ms plan on the textbook map.
     The key is ``repr(spec)``, so two maps share them only when every coordinate is the
-    same float (a -0.0 is not a 0.0 here). The last 16 maps are kept. The graph is
-    shared: its ``nodes`` array is read-only, and its other fields are tuples and a
-    dict that the planners only read. With ``graph=False`` only the configuration
-    space is built (the visibility planner needs no graph).
+    same float (a -0.0 is not a 0.0 here; numpy arrays are printed exactly). The last
+    16 maps are kept. The graph's parts are shared: its ``nodes`` array is read-only,
+    its links, cells and configuration space are immutable, and each call returns the
+    graph with a copy of its ``adjacency`` dict, so a registered planner or a script that
+    edits the graph it was given cannot change a later plan. With ``graph=False`` only
+    the configuration space is built (the visibility planner needs no graph).
     """
-    key = repr(spec)
+    # repr() of a numpy array rounds to 8 digits and elides long ones: printed exactly,
+    # a map given as arrays is keyed by its values too (issue 13, tester 3).
+    with np.printoptions(threshold=sys.maxsize, floatmode="unique"):
+        key = repr(spec)
     entry = _NETWORKS.get(key)
     if entry is None:
         entry = [build_configuration_space(spec), None]
@@ -267,7 +273,11 @@ def network(spec: MapSpec, graph: bool = True
         built = build_maklink_graph(entry[0])  # a MapError is raised each time, not kept
         built.nodes.setflags(write=False)
         entry[1] = built
-    return entry[0], entry[1]
+    graph = entry[1]
+    if graph is not None:  # each caller its own adjacency: a planner or script may edit it
+        graph = dataclasses.replace(
+            graph, adjacency={node: dict(nbrs) for node, nbrs in graph.adjacency.items()})
+    return entry[0], graph
 
 
 def _plan(spec, planner, seed, aco_options, cost: TravelCost, t0: float) -> PlanResult:

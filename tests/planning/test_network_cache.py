@@ -41,7 +41,10 @@ def test_seeds_of_one_map_share_one_graph_and_plan_as_with_a_fresh_one(builds):
     spec = parse_map(ROOM)
     cached = [planners.plan(spec, "improved-aco", seed=seed) for seed in (1, 2, 1)]
     assert builds == {"graph": 1, "cspace": 1}
-    assert cached[0].graph is cached[1].graph
+    # one build shared (each plan has its own copy of the adjacency dict, tester 3)
+    assert cached[0].graph.nodes is cached[1].graph.nodes
+    assert cached[0].graph.cspace is cached[1].graph.cspace
+    assert cached[0].graph.adjacency == cached[1].graph.adjacency
     np.testing.assert_array_equal(cached[0].path, cached[2].path)  # same seed, same path
     # The same plans as with the graph built afresh for each (the cache emptied).
     for seed, result in zip((1, 2), cached):

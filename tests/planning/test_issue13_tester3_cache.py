@@ -1,0 +1,80 @@
+"""Issue 13, tester 3: the network cache of planning.planners on hostile inputs.
+
+Each test states what a plan must be without the cache (one graph built per plan, as at
+c81e28b); the expected values are the maps' own coordinates, or a plan made with the
+cache emptied first, never a pasted output.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from planning import planners
+from planning.maps import parse_map
+
+ROOM = {"bounds": [0.0, 0.0, 2.0, 2.0], "obstacles": [[[0.8, 0.8], [1.2, 0.8], [1.2, 1.2],
+                                                       [0.8, 1.2]]],
+        "start": [0.2, 0.2], "goal": [1.8, 1.8], "robot_radius": 0.05}
+
+
+@pytest.fixture(autouse=True)
+def empty_cache(monkeypatch):
+    monkeypatch.setattr(planners, "_NETWORKS", type(planners._NETWORKS)())
+
+
+def test_maps_given_as_numpy_arrays_that_differ_past_eight_digits_do_not_share_a_graph():
+    # repr() of a numpy array rounds to 8 digits: as a key it made these two maps one,
+    # and the second plan started at the first map's start (a silent wrong answer).
+    spec = parse_map(ROOM)
+    first = dataclasses.replace(spec, start=np.array([0.2, 0.2]))
+    second = dataclasses.replace(spec, start=np.array([0.2 + 1e-9, 0.2]))
+    for s in (first, second):
+        path = planners.plan(s, "dijkstra").path
+        assert path[0].tolist() == s.start.tolist()  # the plan starts where the map does
+        assert path[-1].tolist() == [1.8, 1.8]
+
+
+def test_numpy_maps_that_differ_only_in_a_negative_zero_do_not_share_a_graph(monkeypatch):
+    spec = parse_map({**ROOM, "bounds": [-0.5, -0.5, 2.0, 2.0]})
+    built = []
+    real = planners.build_maklink_graph
+    monkeypatch.setattr(planners, "build_maklink_graph",
+                        lambda cspace: built.append(1) or real(cspace))
+    for x in (0.0, -0.0):
+        planners.plan(dataclasses.replace(spec, start=np.array([x, 0.2])), "dijkstra")
+    assert len(built) == 2
+
+
+def test_a_registered_planner_that_edits_its_graph_leaves_later_plans_alone():
+    # A user's planner given the graph may prune it (here: drop the edges out of S but
+    # the last, as a k-shortest-paths search does); before the cache every plan had its
+    # own graph, so the next planner's plan could not change.
+    def pruning(graph, options):
+        s = graph.start_node
+        for j in list(graph.adjacency[s])[:-1]:
+            del graph.adjacency[s][j]
+            del graph.adjacency[j][s]
+        route, length = planners.dijkstra_route(graph)
+        return graph.nodes[[s, *route, graph.goal_node]], length, route
+
+    planners.register_planner("tester3-pruning", pruning)
+    try:
+        spec = parse_map(ROOM)
+        alone = planners.plan(spec, "dijkstra")
+        planners._NETWORKS.clear()
+        planners.plan(spec, "tester3-pruning")
+        after = planners.plan(spec, "dijkstra")
+    finally:
+        planners._REGISTERED.pop("tester3-pruning", None)
+    np.testing.assert_array_equal(after.path, alone.path)
+    assert after.route == alone.route
+
+
+def test_editing_a_plans_graph_does_not_change_the_next_plan():
+    spec = parse_map(ROOM)
+    first = planners.plan(spec, "dijkstra")
+    first.graph.adjacency[first.graph.start_node].clear()  # a user's script, after the plan
+    again = planners.plan(spec, "dijkstra")  # still finds the path (not NoPathError)
+    np.testing.assert_array_equal(again.path, first.path)
+    assert again.length == first.length
