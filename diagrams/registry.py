@@ -260,7 +260,21 @@ def make(slot: str, section: Any, build: BuildContext):
     if system is None and slot == "current":
         return None
     _check_ports(slot, kind, system)
+    if isinstance(system, InlinedSubsystem):
+        _check_inlined(slot, kind, system, build.builder)
     return system
+
+
+def _check_inlined(slot: str, kind: str, system: InlinedSubsystem, builder) -> None:
+    """An inlined subsystem's leaves must be in the diagram's builder (not one of the
+    factory's own), or Drake refuses the first connection without naming the kind."""
+    added = {id(s) for s in builder.GetSystems()}
+    for leaf in system.leaf_systems():
+        if id(leaf) not in added:
+            raise ScenarioError(f"{slot}.kind {kind!r}: the factory returned an inlined "
+                                f"subsystem whose leaf {leaf.get_name()!r} is not in "
+                                "build.builder (add its leaves to build.builder, or return "
+                                "a System)")
 
 
 def connect_random_feeds(build: BuildContext, add: Callable[[str, Any], Any]) -> None:
