@@ -198,3 +198,21 @@ def test_a_spawned_sweep_over_plant_and_sensor_kinds_runs_a_user_inlined_kind(tm
         assert {k: v for k, v in ours.items() if k not in drop} == \
             {k: v for k, v in mine.items() if k not in drop}
         assert mine["plant"] == "t3-sweep-water" and ours["travelled_length_m"] > 0.05
+
+
+def test_the_drake_idiom_on_the_plant_handle_fails_loudly_inlined_and_works_nested():
+    # README (Python API): port.Eval(plant.GetMyContextFromRoot(root)) is not silently
+    # wrong on an inlined plant: it raises naming the leaf that owns the port.
+    scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml", SHORT)
+    start = list(MakeSimulationDiagram(scenario, base).map.start) + [0.0]
+    for inline in (True, False):
+        built = MakeSimulationDiagram(scenario, base, inline=inline)
+        root = built.diagram.CreateDefaultContext()
+        plant = built.systems["plant"]
+        port = plant.GetOutputPort("pose")
+        if inline:
+            with pytest.raises(RuntimeError, match="plant/outputs"):
+                port.Eval(plant.GetMyContextFromRoot(root))
+        else:
+            np.testing.assert_array_equal(port.Eval(plant.GetMyContextFromRoot(root)), start)
+        np.testing.assert_array_equal(eval_output(port, root), start)
