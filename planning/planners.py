@@ -33,6 +33,7 @@ from __future__ import annotations
 import collections
 import dataclasses
 import sys
+import threading
 import time
 from typing import Any, Callable
 
@@ -237,14 +238,28 @@ def _length(path: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(np.asarray(path), axis=0), axis=1)))
 
 
-#: The configuration spaces and MAKLINK graphs of the maps planned last, by ``repr(spec)``.
+#: The configuration spaces and MAKLINK graphs of the maps planned last, by ``repr(spec)``
+#: (the main thread's; each other thread has its own, in ``_THREAD_NETWORKS``).
 _NETWORKS: collections.OrderedDict[str, list] = collections.OrderedDict()
 _NETWORKS_KEPT = 16
+_THREAD_NETWORKS = threading.local()
+
+
+def _networks() -> collections.OrderedDict[str, list]:
+    """This thread's cache: shapely geometries must not be prepared or queried from two
+    threads at once (GEOS crashes), so threads never share a configuration space."""
+    if threading.current_thread() is threading.main_thread():
+        return _NETWORKS
+    cache = getattr(_THREAD_NETWORKS, "cache", None)
+    if cache is None:
+        cache = _THREAD_NETWORKS.cache = collections.OrderedDict()
+    return cache
 
 
 def network(spec: MapSpec, graph: bool = True
             ) -> tuple[ConfigurationSpace, MaklinkGraph | None]:
-    """The configuration space and the MAKLINK graph of a map, each built once per process.
+    """The configuration space and the MAKLINK graph of a map, each built once per process
+    (once per thread: threads never share them, as shapely geometries are not thread-safe).
 
     Both depend on the map alone (its obstacles, radius, start and goal, given links),
     not on a seed, so a sweep that plans one map many times (``diagrams.ablation``)
@@ -261,14 +276,15 @@ def network(spec: MapSpec, graph: bool = True
     # a map given as arrays is keyed by its values too (issue 13, tester 3).
     with np.printoptions(threshold=sys.maxsize, floatmode="unique"):
         key = repr(spec)
-    entry = _NETWORKS.get(key)
+    networks = _networks()
+    entry = networks.get(key)
     if entry is None:
         entry = [build_configuration_space(spec), None]
-        _NETWORKS[key] = entry
-        if len(_NETWORKS) > _NETWORKS_KEPT:
-            _NETWORKS.popitem(last=False)
+        networks[key] = entry
+        if len(networks) > _NETWORKS_KEPT:
+            networks.popitem(last=False)
     else:
-        _NETWORKS.move_to_end(key)
+        networks.move_to_end(key)
     if graph and entry[1] is None:
         built = build_maklink_graph(entry[0])  # a MapError is raised each time, not kept
         built.nodes.setflags(write=False)

@@ -78,3 +78,40 @@ def test_editing_a_plans_graph_does_not_change_the_next_plan():
     again = planners.plan(spec, "dijkstra")  # still finds the path (not NoPathError)
     np.testing.assert_array_equal(again.path, first.path)
     assert again.length == first.length
+
+
+THREADS = '''
+import sys, threading
+from planning import planners
+from planning.maps import parse_map
+SQ = [[0.8, 0.8], [1.2, 0.8], [1.2, 1.2], [0.8, 1.2]]
+specs = [parse_map({"bounds": [0.0, 0.0, 2.0, 2.0], "obstacles": [SQ], "start": [0.2, 0.2],
+                    "goal": [1.8, 1.5 + 0.01 * k], "robot_radius": 0.05}) for k in range(20)]
+lengths = {}
+def work(offset):
+    for i in range(100):
+        k = (i * 7 + offset) % len(specs)
+        lengths.setdefault(k, set()).add(planners.plan(specs[k], "dijkstra").length)
+threads = [threading.Thread(target=work, args=(t,)) for t in range(4)]
+for t in threads: t.start()
+for t in threads: t.join()
+print(max(len(v) for v in lengths.values()))
+'''
+
+
+def test_threads_planning_the_same_maps_do_not_crash():
+    # Shapely geometries are not safe to prepare and query from two threads at once:
+    # with one cache for the process, threads planning one map (a Dask worker with
+    # several threads running a sweep's seeds) shared its configuration space and
+    # crashed in GEOS (a segfault, 3 of 4 runs). Each run is a subprocess (a crash
+    # would take pytest down); a few runs, as the crash needs the threads to meet.
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    for _ in range(3):
+        done = subprocess.run([sys.executable, "-c", THREADS], capture_output=True, text=True,
+                              cwd=root, timeout=120)
+        assert done.returncode == 0, (done.returncode, done.stderr[-2000:])
+        assert done.stdout.strip() == "1"  # each map one length, whichever thread planned it
