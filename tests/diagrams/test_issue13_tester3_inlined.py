@@ -216,3 +216,28 @@ def test_the_drake_idiom_on_the_plant_handle_fails_loudly_inlined_and_works_nest
         else:
             np.testing.assert_array_equal(port.Eval(plant.GetMyContextFromRoot(root)), start)
         np.testing.assert_array_equal(eval_output(port, root), start)
+
+
+def test_a_hand_made_inlined_subsystem_with_a_port_of_a_stray_system_is_refused():
+    # InlinedSubsystem built by a user: its leaves in build.builder, but one port taken
+    # from a system that never was.
+    def factory(section, build):
+        inner = SymbolicWaterPlant.inline(build.builder, "plant", section.sphere, section.jets,
+                                          build.start_pose, current=False)
+        stray = SymbolicWaterPlant.inline(DiagramBuilder(), "x", section.sphere, section.jets,
+                                          build.start_pose, current=False)
+        outputs = {n: inner.GetOutputPort(n) for n in ("state", "pose", "mode")}
+        outputs["state"] = stray.GetOutputPort("state")
+        handle = InlinedSubsystem("plant", {"jet_thrusts": inner.GetInputPort("jet_thrusts")},
+                                  outputs, inner.dynamics_system(), inner.leaf_systems())
+        handle.set_pose = inner.set_pose
+        return handle
+
+    registry.register_plant("t3-handmade", factory, replace=True)
+    try:
+        scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml",
+                                       SHORT[:-1] + ", plant: {kind: t3-handmade}}")
+        with pytest.raises(ScenarioError, match=r"plant\.kind 't3-handmade'.*'x/outputs'"):
+            MakeSimulationDiagram(scenario, base)
+    finally:
+        registry._REGISTRIES["plant"].pop("t3-handmade", None)
