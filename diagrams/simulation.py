@@ -305,11 +305,13 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
 
     # Stop once the controller reports the goal reached. Our controller's own event
     # stops the simulator (STOPS_AT_GOAL); another kind is watched by a monitor every step.
-    controller_context = controller.GetMyContextFromRoot(context)
+    # Each port in the context of the system that owns it (an inlined controller's status
+    # may come from a leaf other than the one holding its state).
     status_port = controller.GetOutputPort("status")
+    status_context = status_port.get_system().GetMyContextFromRoot(context)
 
     def monitor(root_context):
-        if status_port.Eval(controller_context)[1] > 0.5:
+        if status_port.Eval(status_context)[1] > 0.5:
             return EventStatus.ReachedTermination(diagram, "goal reached")
         return EventStatus.DidNothing()
 
@@ -336,7 +338,7 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
     spec = built.map
     xy = state[:, :2]
     final_xy = eval_output(plant.GetOutputPort("state"), context)[:2]
-    reached = bool(status_port.Eval(controller_context)[1] > 0.5)
+    reached = bool(status_port.Eval(status_context)[1] > 0.5)
     # A mission's targets, from the planner's flags and the controller's count.
     target_waypoints = list(getattr(plan_result, "target_waypoints", None) or [])
     flags = np.zeros(len(waypoints), dtype=bool)
@@ -348,8 +350,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
         for k in range(len(target_waypoints)):
             rows = np.nonzero(counts >= k + 1)[0]
             arrivals[k] = float(t[rows[0]]) if len(rows) else None
-        targets_reached = int(controller.GetOutputPort("mission_status").Eval(
-            controller_context)[0])
+        targets_reached = int(eval_output(controller.GetOutputPort("mission_status"),
+                                          context)[0])
     reached = reached and targets_reached == len(target_waypoints)
     reached_rows = np.nonzero(status[:, 1] > 0.5)[0]
     time_to_goal = (float(t[reached_rows[0]]) if len(reached_rows) else sim_time) if reached \

@@ -241,3 +241,36 @@ def test_a_hand_made_inlined_subsystem_with_a_port_of_a_stray_system_is_refused(
             MakeSimulationDiagram(scenario, base)
     finally:
         registry._REGISTRIES["plant"].pop("t3-handmade", None)
+
+
+def test_an_inlined_controller_whose_status_leaf_is_not_its_owner_runs_to_the_goal():
+    # The registry lets any slot's factory return an InlinedSubsystem (ports of its
+    # leaves, the state in its owner). run() evaluated the controller's status and mission
+    # status in the owner's context: a status from another leaf (here a PassThrough a user
+    # adds to tap it) raised "Context ... not created for this OutputPort".
+    from pydrake.systems.primitives import PassThrough
+
+    def factory(section, build):
+        controller = registry._REGISTRIES["controller"]["los"](section, build)
+        build.builder.AddNamedSystem("controller/core", controller)
+        tap = build.builder.AddNamedSystem("controller/status_tap", PassThrough(2))
+        build.builder.Connect(controller.GetOutputPort("status"), tap.get_input_port(0))
+        inputs = {n: controller.GetInputPort(n) for n in
+                  ("waypoints", "target_flags", "measured_pose", "measurement_valid", "mode")}
+        outputs = {"jet_thrusts": controller.GetOutputPort("jet_thrusts"),
+                   "status": tap.get_output_port(0),
+                   "mission_status": controller.GetOutputPort("mission_status")}
+        return InlinedSubsystem("controller", inputs, outputs, controller, [controller, tap])
+
+    registry.register_controller("t3-tapped", factory, replace=True)
+    land = SCENARIOS / "paper-experiment-land.yaml"
+    try:
+        ours = run(scenario=load_scenario(land)[0], base_dir=land.parent, graphviz=False)
+        mine = run(scenario=load_scenario(land, "{controller: {kind: t3-tapped}}")[0],
+                   base_dir=land.parent, graphviz=False)
+    finally:
+        registry._REGISTRIES["controller"].pop("t3-tapped", None)
+    assert ours.summary["reached_goal"] and mine.summary["reached_goal"]
+    assert mine.summary["time_to_goal_s"] == ours.summary["time_to_goal_s"]
+    rows = min(len(ours.trajectory), len(mine.trajectory))  # the monitor stops a step later
+    assert np.array_equal(mine.trajectory[:rows], ours.trajectory[:rows], equal_nan=True)
