@@ -273,7 +273,9 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
 
     ``meshcat``: show the run live there (see :func:`MakeSimulationDiagram`).
     ``graphviz``: False leaves ``SimulationResult.graphviz`` empty (a sweep, which keeps
-    only summaries, saves the 2-4 ms of Drake's GetGraphvizString a run).
+    only summaries, saves the 2-4 ms of Drake's GetGraphvizString a run). The text shows
+    the nested form (``plant``, ``sensor`` as boxes, built once more for it, without the
+    live view), which has the same systems and connections as the inlined diagram run.
     ``inline``: see :func:`MakeSimulationDiagram` (the same results either way).
     """
     # Build the diagram and a context seeded from the scenario's one seed.
@@ -414,8 +416,20 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
         "dropout_fraction": float(1.0 - np.mean(valid)) if len(valid) else 0.0,
     }
     return SimulationResult(trajectory, waypoints, summary,
-                            diagram.GetGraphvizString() if graphviz else "", spec, s,
+                            _graphviz(built, scenario, base_dir, inline) if graphviz else "",
+                            spec, s,
                             flags)
+
+
+def _graphviz(built: SimulationDiagram, scenario: Scenario, base_dir: Path | None,
+              inline: bool) -> str:
+    """Graphviz dot of the diagram, in its nested form: an inlined diagram's leaves
+    (``plant/dynamics``, ``sensor/held``, ...) read as an architecture figure only
+    grouped by subsystem, so the nested diagram is built for the text."""
+    if not inline:
+        return built.diagram.GetGraphvizString()
+    return MakeSimulationDiagram(scenario, base_dir, None, inline=False).diagram \
+        .GetGraphvizString()
 
 
 def _terrain_summary(t: np.ndarray, mode: np.ndarray, plant, plant_context,

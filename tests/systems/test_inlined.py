@@ -1,5 +1,6 @@
 """Inlined subsystems (systems.inlined): the same ports and the same values as the nested Diagrams."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -164,3 +165,15 @@ def test_a_closed_loop_is_the_same_inlined_or_nested(name, overrides):
     assert ({k: v for k, v in a.summary.items() if k not in timing}
             == {k: v for k, v in b.summary.items() if k not in timing})
     assert a.trajectory[-1, 1] != a.trajectory[0, 1]  # it moved
+
+
+def test_the_graphviz_text_shows_the_nested_form():
+    # The run simulates the inlined diagram, but diagram.dot is an architecture figure:
+    # the plant and the sensor as boxes of their own, as with inline=False.
+    scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml",
+                                   "{simulation_duration: 0.5, planner: {kind: dijkstra}}")
+    text = run(scenario=scenario, base_dir=base).graphviz
+    assert "name=plant\n" in text and "name=sensor\n" in text and "name=dynamics\n" in text
+    assert "name=plant/dynamics" not in text
+    nested = run(scenario=scenario, base_dir=base, inline=False).graphviz
+    assert sorted(re.findall(r"name=(\S+)", text)) == sorted(re.findall(r"name=(\S+)", nested))
