@@ -116,7 +116,7 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
         inline: the built-in symbolic plants and sensor as their leaf systems in this
             diagram (``plant/dynamics``, ``sensor/held``, ...; ``systems["plant"]`` is
             then a :class:`systems.inlined.InlinedSubsystem`), which makes a run about
-            9 % cheaper for Drake; False nests each in a Diagram of its own (a subsystem
+            6 % cheaper for Drake; False nests each in a Diagram of its own (a subsystem
             named ``plant``). The same values either way.
 
     Raises:

@@ -5,8 +5,8 @@ the nested context's state is a ``Supervector`` of ``Supervector`` s, every
 derivative, event and cache invalidation recurses through one more level, and
 every exported port is one more dependency hop. Our symbolic plant and sensor
 are small diagrams of Drake primitives; added to the closed loop as their
-leaves instead, the paper water run takes about 9 % fewer instructions
-(callgrind, 10 s: 266.9 M nested, 242.2 M with both inlined; issue 13).
+leaves instead, the paper water run takes about 6 % fewer instructions
+(callgrind, 10 s: 266.5 M nested, 249.5 M with both inlined; issue 13).
 
 An ``InlinedSubsystem`` is what such a subsystem's factory returns in place of
 the ``Diagram``: a handle with the ports of the diagram it replaces, by the same
