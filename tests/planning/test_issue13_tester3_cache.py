@@ -13,14 +13,8 @@ import pytest
 from planning import planners
 from planning.maps import parse_map
 
-ROOM = {"bounds": [0.0, 0.0, 2.0, 2.0], "obstacles": [[[0.8, 0.8], [1.2, 0.8], [1.2, 1.2],
-                                                       [0.8, 1.2]]],
-        "start": [0.2, 0.2], "goal": [1.8, 1.8], "robot_radius": 0.05}
-
-
-@pytest.fixture(autouse=True)
-def empty_cache(monkeypatch):
-    monkeypatch.setattr(planners, "_NETWORKS", type(planners._NETWORKS)())
+# The same room, and every test here with the main thread's cache emptied first.
+from tests.planning.test_network_cache import ROOM, empty_cache  # noqa: E402,F401
 
 
 def test_maps_given_as_numpy_arrays_that_differ_past_eight_digits_do_not_share_a_graph():
