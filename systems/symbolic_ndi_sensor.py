@@ -98,6 +98,11 @@ class SymbolicNdiSensor(_NdiSensorPorts, Diagram):
         - measured_pose
         - measurement_valid
 
+    ``SymbolicNdiSensor.inline(builder, name, parameters)`` builds the same leaves into a
+    caller's builder instead of a nested Diagram, and returns an
+    :class:`InlinedNdiSensor` with these ports (:mod:`systems.inlined`); the closed loop
+    uses that form.
+
     Without dropouts there is no ``dropout_draw`` input (the Python sensor's
     uniform draws come from a random source added after the noise's, so the same
     seed gives the same noise with either sensor).

@@ -80,6 +80,11 @@ class SymbolicPlanarPlant(_PlanarPlantPorts, Diagram):
     plant at its initial pose, like the Python plants); ``model`` sees the absolute
     state. Its equations do not depend on x and y, so only psi's offset enters them.
 
+    ``Subclass.inline(builder, name, ...)`` builds the same leaves, connected the same
+    way, into a caller's builder instead of a nested Diagram, and returns an
+    :class:`InlinedPlanarPlant` with these ports and methods (:mod:`systems.inlined`);
+    the closed loop uses that form.
+
     Args:
         num_states: size of the continuous state (the first three are x, y, psi).
         model: ``model(x, jets, current, current_acceleration) -> (dynamics,
