@@ -269,8 +269,7 @@ def _check_inlined(slot: str, kind: str, system: InlinedSubsystem, builder) -> N
     """An inlined subsystem's leaves must be in the diagram's builder (not one of the
     factory's own), or Drake refuses the first connection without naming the kind."""
     added = {id(s) for s in builder.GetSystems()}
-    ports = [*system._inputs.values(), *system._outputs.values()]
-    for leaf in [*system.leaf_systems(), *(port.get_system() for port in ports)]:
+    for leaf in [*system.leaf_systems(), *(port.get_system() for port in system.ports())]:
         if id(leaf) not in added:
             raise ScenarioError(f"{slot}.kind {kind!r}: the factory returned an inlined "
                                 f"subsystem whose system {leaf.get_name()!r} is not in "

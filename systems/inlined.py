@@ -21,12 +21,32 @@ the same values to the last bit (``tests/systems/test_inlined.py``).
 The handle is not a ``System``: there is no subsystem named ``<name>`` in the
 built diagram (``GetSubsystemByName("plant")`` finds nothing; use
 ``SimulationDiagram.systems["plant"]``), and an output port is evaluated in the
-context of the leaf that owns it: ``port.Eval(port.get_system().GetMyContextFromRoot(root))``.
+context of the leaf that owns it: ``port.Eval(port.get_system().GetMyContextFromRoot(root))``
+(``diagrams.simulation.eval_output(port, root)``).
 """
 
 from __future__ import annotations
 
-from pydrake.systems.framework import InputPort, OutputPort, System
+import dataclasses
+
+from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort, System
+
+
+@dataclasses.dataclass
+class SubsystemParts:
+    """The leaves a subsystem's build function added to a builder, and its ports by name:
+    what the nested Diagram exports and what an :class:`InlinedSubsystem` hands out."""
+
+    leaves: list[System]
+    inputs: dict[str, InputPort]
+    outputs: dict[str, OutputPort]
+
+    def export(self, builder: DiagramBuilder) -> None:
+        """Export every port under its name (for the nested Diagram, before BuildInto)."""
+        for name, port in self.inputs.items():
+            builder.ExportInput(port, name)
+        for name, port in self.outputs.items():
+            builder.ExportOutput(port, name)
 
 
 class InlinedSubsystem:
@@ -55,6 +75,10 @@ class InlinedSubsystem:
     def leaf_systems(self) -> list[System]:
         """The leaf systems this subsystem added to the builder."""
         return list(self._leaves)
+
+    def ports(self) -> list[InputPort | OutputPort]:
+        """Every input port, then every output port."""
+        return [*self._inputs.values(), *self._outputs.values()]
 
     def num_input_ports(self) -> int:
         return len(self._inputs)

@@ -29,7 +29,7 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
-from systems.inlined import InlinedSubsystem
+from systems.inlined import InlinedSubsystem, SubsystemParts
 from systems.ndi_sensor import NdiParameters, noisy_pose
 
 #: A held sample: the true pose (x, y, psi) and the standard normal noise (3) as sampled,
@@ -119,11 +119,7 @@ class SymbolicNdiSensor(_NdiSensorPorts, Diagram):
         super().__init__()
         self.require_supported(parameters)
         builder = DiagramBuilder()
-        parts = _add_sensor_systems(builder, "", parameters)
-        for name, port in parts.inputs.items():
-            builder.ExportInput(port, name)
-        for name, port in parts.outputs.items():
-            builder.ExportOutput(port, name)
+        _add_sensor_systems(builder, "", parameters).export(builder)
         builder.BuildInto(self)
 
     @classmethod
@@ -165,14 +161,7 @@ class SymbolicNdiSensor(_NdiSensorPorts, Diagram):
 
 
 
-class _SensorParts:
-    """The leaves :func:`_add_sensor_systems` added, and the ports the sensor exports."""
-
-    def __init__(self, leaves, inputs, outputs):
-        self.leaves, self.inputs, self.outputs = leaves, inputs, outputs
-
-
-def _add_sensor_systems(builder: DiagramBuilder, prefix: str, p: NdiParameters) -> _SensorParts:
+def _add_sensor_systems(builder: DiagramBuilder, prefix: str, p: NdiParameters) -> SubsystemParts:
     """Add the sensor's leaves to ``builder`` (named ``prefix`` + part) and connect them:
     the nested Diagram and the inlined form are both built here."""
     # The clock gives (t, 1): the sample time and the valid flag of every sample.
@@ -192,7 +181,7 @@ def _add_sensor_systems(builder: DiagramBuilder, prefix: str, p: NdiParameters) 
     builder.Connect(held.get_output_port(0), split.get_input_port(0))
     builder.Connect(held.get_output_port(0), model.get_input_port(0))
     builder.Connect(model.get_output_port(0), outputs.get_input_port(0))
-    return _SensorParts(
+    return SubsystemParts(
         [clock, state, rows, held, split, model, outputs],
         {"state": state.get_input_port(0), "noise": rows.get_input_port(1)},
         {"measured_pose": outputs.get_output_port(0),
@@ -203,7 +192,7 @@ class InlinedNdiSensor(_NdiSensorPorts, InlinedSubsystem):
     """A :class:`SymbolicNdiSensor` built into the caller's diagram (its ``inline``): the
     same ports, its held samples in the ``<name>/held`` leaf."""
 
-    def __init__(self, name: str, parts: _SensorParts):
+    def __init__(self, name: str, parts: SubsystemParts):
         held = next(s for s in parts.leaves if s.get_name().endswith("/held"))
         super().__init__(name, parts.inputs, parts.outputs, held, parts.leaves)
 

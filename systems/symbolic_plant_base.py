@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from pydrake.symbolic import Expression, Variable
 from pydrake.systems.framework import Diagram, DiagramBuilder
@@ -11,7 +13,7 @@ from pydrake.systems.primitives import (
     SymbolicVectorSystem,
 )
 
-from systems.inlined import InlinedSubsystem
+from systems.inlined import InlinedSubsystem, SubsystemParts
 
 #: Inputs of every symbolic plant, in the order of its symbolic input vector.
 JET_INPUTS = 4  # commanded jet thrusts [N]
@@ -106,13 +108,8 @@ class SymbolicPlanarPlant(_PlanarPlantPorts, Diagram):
         builder = DiagramBuilder()
         parts = _add_plant_systems(builder, "", num_states, model, initial_pose, current,
                                    self.MODE)
-        self._num_states, self._offset, self._has_current = \
-            num_states, parts.offset, parts.has_current
-        self._dynamics = parts.dynamics
-        for name, port in parts.inputs.items():
-            builder.ExportInput(port, name)
-        for name, port in parts.outputs.items():
-            builder.ExportOutput(port, name)
+        self._num_states, self._offset, self._dynamics = num_states, parts.offset, parts.dynamics
+        parts.export(builder)
         builder.BuildInto(self)
 
     @classmethod
@@ -152,13 +149,13 @@ def rest_state(num_states: int, pose) -> np.ndarray:
     return x
 
 
-class _PlantParts:
-    """The leaves :func:`_add_plant_systems` added, and the ports a planar plant exports."""
+@dataclasses.dataclass
+class _PlantParts(SubsystemParts):
+    """What :func:`_add_plant_systems` added: its leaves and ports, the symbolic system
+    holding the state, and the state's offset from the initial pose."""
 
-    def __init__(self, dynamics, leaves, inputs, outputs, offset, has_current):
-        self.dynamics, self.leaves = dynamics, leaves
-        self.inputs, self.outputs = inputs, outputs
-        self.offset, self.has_current = offset, has_current
+    dynamics: SymbolicVectorSystem
+    offset: np.ndarray
 
 
 def _add_plant_systems(builder: DiagramBuilder, prefix: str, num_states: int, model,
@@ -202,7 +199,7 @@ def _add_plant_systems(builder: DiagramBuilder, prefix: str, num_states: int, mo
         ports_in = {"jet_thrusts": system.get_input_port(0)}
     ports_out = {"state": demux.get_output_port(0), "pose": demux.get_output_port(1),
                  "mode": demux.get_output_port(2)}
-    return _PlantParts(system, leaves, ports_in, ports_out, offset, has_current)
+    return _PlantParts(leaves, ports_in, ports_out, dynamics=system, offset=offset)
 
 
 class InlinedPlanarPlant(_PlanarPlantPorts, InlinedSubsystem):
