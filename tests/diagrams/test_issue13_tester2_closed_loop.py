@@ -9,7 +9,6 @@ out, so it is not a test; scripts/dev/compare_trees.py is a copy); its findings 
 sampler, fixed since).
 """
 
-import copy
 import math
 import struct
 import warnings
@@ -30,11 +29,8 @@ ROOT = Path(__file__).resolve().parents[2]
 WATER = ROOT / "scenarios" / "paper-textbook-water.yaml"
 
 
-@pytest.fixture(autouse=True)
-def clean_registries(monkeypatch):
-    """Kinds registered by a test disappear after it."""
-    monkeypatch.setattr(registry, "_REGISTRIES", copy.copy(
-        {slot: dict(r) for slot, r in registry._REGISTRIES.items()}))
+# Kinds registered or replaced by a test disappear after it.
+from tests.diagrams.test_registry import clean_registries  # noqa: E402,F401
 
 
 def _run(overrides):

@@ -20,6 +20,9 @@ ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "scenarios"
 TIMING = ("wall_time_s", "real_time_factor", "planning_wall_time_s")
 
+# Kinds a test registers disappear after it (the registries' own fixture).
+from tests.diagrams.test_registry import clean_registries  # noqa: E402,F401
+
 
 def _same(a, b):
     assert np.array_equal(a.trajectory, b.trajectory, equal_nan=True)
@@ -78,24 +81,20 @@ def test_user_plant_kinds_inlined_under_another_name_or_nested_run_as_the_built_
                             replace=True)
     registry.register_plant("t3-nested", lambda s, b: _water(s, b, name="", nested=True),
                             replace=True)
-    try:
-        reference = run(scenario=load_scenario(SCENARIOS / "paper-textbook-water.yaml",
-                                               SHORT)[0], base_dir=SCENARIOS, graphviz=False)
-        for kind in ("t3-inlined", "t3-nested"):
-            scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml",
-                                           SHORT[:-1] + f", plant: {{kind: {kind}}}}}")
-            built = MakeSimulationDiagram(scenario, base)
-            names = {s.get_name() for s in built.diagram.GetSystems()}
-            if kind == "t3-inlined":
-                assert isinstance(built.systems["plant"], InlinedSubsystem)
-                assert "mine/dynamics" in names and "plant" not in names
-            else:
-                assert "plant" in names
-            mine = run(scenario=scenario, base_dir=base, graphviz=False)
-            assert np.array_equal(mine.trajectory, reference.trajectory, equal_nan=True)
-    finally:
-        for kind in ("t3-inlined", "t3-nested"):
-            registry._REGISTRIES["plant"].pop(kind, None)
+    reference = run(scenario=load_scenario(SCENARIOS / "paper-textbook-water.yaml",
+                                           SHORT)[0], base_dir=SCENARIOS, graphviz=False)
+    for kind in ("t3-inlined", "t3-nested"):
+        scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml",
+                                       SHORT[:-1] + f", plant: {{kind: {kind}}}}}")
+        built = MakeSimulationDiagram(scenario, base)
+        names = {s.get_name() for s in built.diagram.GetSystems()}
+        if kind == "t3-inlined":
+            assert isinstance(built.systems["plant"], InlinedSubsystem)
+            assert "mine/dynamics" in names and "plant" not in names
+        else:
+            assert "plant" in names
+        mine = run(scenario=scenario, base_dir=base, graphviz=False)
+        assert np.array_equal(mine.trajectory, reference.trajectory, equal_nan=True)
 
 
 def test_a_factory_that_inlines_into_another_builder_is_refused_naming_the_slot():
@@ -105,13 +104,10 @@ def test_a_factory_that_inlines_into_another_builder_is_refused_naming_the_slot(
                                          section.jets, build.start_pose, current=False)
 
     registry.register_plant("t3-stray", stray, replace=True)
-    try:
-        scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml",
-                                       SHORT[:-1] + ", plant: {kind: t3-stray}}")
-        with pytest.raises(ScenarioError, match=r"plant\.kind 't3-stray'.*build\.builder"):
-            MakeSimulationDiagram(scenario, base)
-    finally:
-        registry._REGISTRIES["plant"].pop("t3-stray", None)
+    scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml",
+                                   SHORT[:-1] + ", plant: {kind: t3-stray}}")
+    with pytest.raises(ScenarioError, match=r"plant\.kind 't3-stray'.*build\.builder"):
+        MakeSimulationDiagram(scenario, base)
 
 
 def test_a_sensor_kind_may_wrap_the_built_in_ndi_nested_when_it_asks_for_it():
@@ -128,17 +124,14 @@ def test_a_sensor_kind_may_wrap_the_built_in_ndi_nested_when_it_asks_for_it():
         return inner
 
     registry.register_sensor("t3-wrapped", wrapped, replace=True)
-    try:
-        text = "{simulation_duration: 2.0, planner: {kind: dijkstra}, sensor: {kind: %s}}"
-        scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml",
-                                       text % "t3-wrapped")
-        assert isinstance(MakeSimulationDiagram(scenario, base).systems["sensor"], Diagram)
-        mine = run(scenario=scenario, base_dir=base, graphviz=False)
-        ours = run(scenario=load_scenario(SCENARIOS / "paper-textbook-water.yaml",
-                                          text % "ndi")[0], base_dir=base, graphviz=False)
-        assert np.array_equal(mine.trajectory, ours.trajectory, equal_nan=True)
-    finally:
-        registry._REGISTRIES["sensor"].pop("t3-wrapped", None)
+    text = "{simulation_duration: 2.0, planner: {kind: dijkstra}, sensor: {kind: %s}}"
+    scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml",
+                                   text % "t3-wrapped")
+    assert isinstance(MakeSimulationDiagram(scenario, base).systems["sensor"], Diagram)
+    mine = run(scenario=scenario, base_dir=base, graphviz=False)
+    ours = run(scenario=load_scenario(SCENARIOS / "paper-textbook-water.yaml",
+                                      text % "ndi")[0], base_dir=base, graphviz=False)
+    assert np.array_equal(mine.trajectory, ours.trajectory, equal_nan=True)
 
 
 def test_the_inlined_plant_and_sensor_state_is_read_through_eval_output():
@@ -234,13 +227,10 @@ def test_a_hand_made_inlined_subsystem_with_a_port_of_a_stray_system_is_refused(
         return handle
 
     registry.register_plant("t3-handmade", factory, replace=True)
-    try:
-        scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml",
-                                       SHORT[:-1] + ", plant: {kind: t3-handmade}}")
-        with pytest.raises(ScenarioError, match=r"plant\.kind 't3-handmade'.*'x/outputs'"):
-            MakeSimulationDiagram(scenario, base)
-    finally:
-        registry._REGISTRIES["plant"].pop("t3-handmade", None)
+    scenario, base = load_scenario(SCENARIOS / "paper-textbook-water.yaml",
+                                   SHORT[:-1] + ", plant: {kind: t3-handmade}}")
+    with pytest.raises(ScenarioError, match=r"plant\.kind 't3-handmade'.*'x/outputs'"):
+        MakeSimulationDiagram(scenario, base)
 
 
 def test_an_inlined_controller_whose_status_leaf_is_not_its_owner_runs_to_the_goal():
@@ -264,12 +254,9 @@ def test_an_inlined_controller_whose_status_leaf_is_not_its_owner_runs_to_the_go
 
     registry.register_controller("t3-tapped", factory, replace=True)
     land = SCENARIOS / "paper-experiment-land.yaml"
-    try:
-        ours = run(scenario=load_scenario(land)[0], base_dir=land.parent, graphviz=False)
-        mine = run(scenario=load_scenario(land, "{controller: {kind: t3-tapped}}")[0],
-                   base_dir=land.parent, graphviz=False)
-    finally:
-        registry._REGISTRIES["controller"].pop("t3-tapped", None)
+    ours = run(scenario=load_scenario(land)[0], base_dir=land.parent, graphviz=False)
+    mine = run(scenario=load_scenario(land, "{controller: {kind: t3-tapped}}")[0],
+               base_dir=land.parent, graphviz=False)
     assert ours.summary["reached_goal"] and mine.summary["reached_goal"]
     assert mine.summary["time_to_goal_s"] == ours.summary["time_to_goal_s"]
     rows = min(len(ours.trajectory), len(mine.trajectory))  # the monitor stops a step later

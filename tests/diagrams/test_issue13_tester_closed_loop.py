@@ -8,7 +8,6 @@ The full comparison with the code before issue 13 (d53f409, every shipped scenar
 revision checked out, so it is not a test.
 """
 
-import copy
 import warnings
 from pathlib import Path
 
@@ -30,11 +29,8 @@ WATER = ROOT / "scenarios" / "paper-textbook-water.yaml"
 LAND = ROOT / "scenarios" / "paper-experiment-land.yaml"
 
 
-@pytest.fixture(autouse=True)
-def clean_registries(monkeypatch):
-    """Kinds registered or replaced by a test disappear after it."""
-    monkeypatch.setattr(registry, "_REGISTRIES", copy.copy(
-        {slot: dict(r) for slot, r in registry._REGISTRIES.items()}))
+# Kinds registered or replaced by a test disappear after it.
+from tests.diagrams.test_registry import clean_registries  # noqa: E402,F401
 
 
 def _trajectory(path, overrides):
