@@ -160,7 +160,6 @@ class SymbolicNdiSensor(_NdiSensorPorts, Diagram):
         return not cls.unsupported(parameters)
 
 
-
 def _add_sensor_systems(builder: DiagramBuilder, prefix: str, p: NdiParameters) -> SubsystemParts:
     """Add the sensor's leaves to ``builder`` (named ``prefix`` + part) and connect them:
     the nested Diagram and the inlined form are both built here."""
