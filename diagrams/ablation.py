@@ -12,7 +12,8 @@ A sweep file (YAML)::
 
 Each run builds its diagram inside the worker process (Drake diagrams are not
 picklable), so any ``concurrent.futures`` executor works: local processes with
-the ``spawn`` start method by default, or a Dask cluster's executor. Every
+workers forked from a server process that imported the simulation once (see
+:func:`local_executor`), or a Dask cluster's executor. Every
 finished run is appended at once as one JSON line to ``runs.jsonl``.
 
 Identity and resume: ``sweep.json`` records what the sweep is (hashes of the
@@ -40,6 +41,7 @@ import json
 import math
 import multiprocessing
 import os
+import select
 import signal
 import sys
 import threading
@@ -321,27 +323,60 @@ def _worker_exit(signum, frame) -> None:
 
 
 def _init_worker(parent_pid: int) -> None:
-    """A local worker: ignore Ctrl-C (the parent stops us), and die with the parent."""
+    """A local worker: ignore Ctrl-C (the parent stops us), and die with the parent (the
+    process that made the pool: a forked worker's own parent is the fork server)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _worker_exit)
     if sys.platform.startswith("linux"):
-        try:  # PR_SET_PDEATHSIG = 1: SIGTERM when the parent dies
+        try:  # PR_SET_PDEATHSIG = 1: SIGTERM when our parent dies (a spawned worker's parent)
             ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)
         except (OSError, AttributeError):
             pass
-    if os.getppid() != parent_pid:  # the parent died before we got here
+    parent_gone = _parent_watch(parent_pid)
+    if parent_gone is None:  # the parent died before we got here
         os._exit(1)
 
-    def watch() -> None:  # elsewhere, and as a second line: poll the parent
-        while True:
-            time.sleep(1.0)
-            if os.getppid() != parent_pid:
-                os.kill(os.getpid(), signal.SIGTERM)
+    def watch() -> None:  # wakes when the parent exits, however it dies
+        parent_gone()
+        os.kill(os.getpid(), signal.SIGTERM)
 
     threading.Thread(target=watch, daemon=True).start()
-    # Import the simulation now: the pool starts while the parent lists the runs, and the
-    # first run of each worker does not pay for it.
+    # Import the simulation now (a forked worker has it from the fork server already): the
+    # pool starts while the parent lists the runs, and the first run of each worker does
+    # not pay for it.
     importlib.import_module("diagrams.simulation")
+
+
+def _parent_watch(pid: int) -> Callable[[], None] | None:
+    """A function that returns once process ``pid`` has exited, or None when it is gone
+    already. On Linux it waits on a pidfd (no polling, and no confusion with a later
+    process given the same pid); elsewhere it polls ``pid`` every 0.2 s."""
+    try:
+        fd = os.pidfd_open(pid)
+    except ProcessLookupError:
+        return None
+    except (AttributeError, OSError):  # not Linux >= 5.3
+        fd = None
+    if fd is not None:
+        return lambda: select.select([fd], [], [])
+
+    def poll() -> None:
+        while True:
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                return
+            except PermissionError:  # alive, owned by someone else (cannot be our parent)
+                return
+            time.sleep(0.2)
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return None
+    except PermissionError:
+        return None
+    return poll
 
 
 def _warm_up() -> int:
@@ -404,10 +439,31 @@ def _load_run_scenario(base: Path, overrides: dict[str, Any], seed: int):
     return validate(scenario), cached[1]
 
 
+#: What a local pool's fork server imports once, before it forks the workers: the
+#: parent's main module (as Python's forkserver does by default), the sweep runner and
+#: the simulation with its Drake bindings (about 0.5 s a process otherwise).
+_PRELOAD = ["__main__", "diagrams.ablation", "diagrams.simulation"]
+
+
 def local_executor(workers: int) -> concurrent.futures.ProcessPoolExecutor:
-    """A process pool using the spawn start method, with workers that die with this process."""
+    """A process pool with workers that die with this process.
+
+    Where the platform has it (Linux, macOS), the workers are forked from Python's
+    ``forkserver``: one server process per Python process, started by its first pool,
+    imports :data:`_PRELOAD` once, and every worker of every later pool is a fork of it.
+    The first pool starts in about the time of one import (0.5 s here) instead of one
+    import per worker side by side; later pools in the same process, and a worker
+    replaced after a crash, start in a few milliseconds. A worker runs the code as the
+    server imported it, as this process does: after editing amphisphere's code in a
+    long-lived interpreter (a notebook), restart it. Elsewhere (Windows) the workers are
+    spawned, each importing the simulation itself."""
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(_PRELOAD)  # (no effect once the server runs)
+    else:
+        context = multiprocessing.get_context("spawn")
     return concurrent.futures.ProcessPoolExecutor(
-        max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+        max_workers=workers, mp_context=context,
         initializer=_init_worker, initargs=(os.getpid(),))
 
 
@@ -630,12 +686,13 @@ def _submit(executor, runs, marker_dir):
 
 @contextlib.contextmanager
 def _ctrl_c_ignored():
-    """SIGINT ignored inside (in the main thread), so that the workers a pool spawns there
-    inherit SIG_IGN and a Ctrl-C reaches only the parent; restored on the way out."""
+    """SIGINT ignored inside (in the main thread), so that the processes a pool starts
+    there (spawned workers, or the fork server and so its forks) inherit SIG_IGN and a
+    Ctrl-C reaches only the parent; restored on the way out."""
     previous = signal.getsignal(signal.SIGINT)
     ignore = threading.current_thread() is threading.main_thread()
     if ignore:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # spawned children inherit SIG_IGN
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # started children inherit SIG_IGN
     try:
         yield
     finally:
