@@ -8,6 +8,9 @@ with ``planner.aco.batched``. Writes DIR/bench_ablation.json and prints a table:
 per run (medians) the wall time, planning, simulation (inside AdvanceTo), the rest
 (scenario, diagram, summary) and the worker's CPU time; and the overhead of the
 sweep (its wall time beyond the runs' own: pool start-up, listing the runs). The
+2-worker sweep runs first, in a fresh process, so its overhead includes starting the
+sweep's fork server (see ``diagrams.ablation.local_executor``); the 1-worker sweep's pool
+forks from that server at once. The
 machine is shared: the wall times move with its load, the CPU times much less, and
 the machine's own speed drifts (we saw the same code 40 % slower an hour later), so
 the report also gives the real-time factor of the C++ floor probe
@@ -51,7 +54,11 @@ def main(argv=None) -> int:
     floor_scenario, _ = load_scenario(ROOT / "scenarios" / "paper-textbook-water.yaml")
     floor = [floor_rtf(floor_scenario)]
     times, split = {}, {}
-    for workers in (1, 2):
+    # 2 workers first: its pool is the process's first, so it pays for starting the fork
+    # server (one import of the simulation, ~0.5 s), as `ablate.py --workers 2` does. The
+    # 1-worker pool after it forks from the running server (a few ms), so the speed-up
+    # 1 -> 2 workers is measured conservatively.
+    for workers in (2, 1):
         folder = out / f"workers-{workers}"
         log = folder / "runs.jsonl"
         if log.exists():
@@ -93,7 +100,7 @@ def main(argv=None) -> int:
     atomic_write_json(out / "bench_ablation.json", result)
     print(f"{'workers':>7} {'wall [s]':>9} {'runs/s':>7} {'run [s]':>8} {'plan [s]':>9} "
           f"{'sim [s]':>8} {'rest [s]':>9} {'cpu [s]':>8} {'overhead [s]':>13}")
-    for w, t in times.items():
+    for w, t in sorted(times.items()):
         m = split[w]
         print(f"{w:>7} {t:>9.1f} {args.runs / t:>7.2f} {m['run_wall_time_s']:>8.3f} "
               f"{m['planning_wall_time_s'] or 0:>9.3f} {m['simulation_wall_time_s'] or 0:>8.3f} "
