@@ -252,19 +252,60 @@ def signed_clearance(spec: MapSpec, xy: np.ndarray, radius: float) -> np.ndarray
 
 def signed_clearances(spec: MapSpec, xy: np.ndarray, radii) -> list[np.ndarray]:
     """:func:`signed_clearance` for several radii [m] from one pass over the obstacles
-    (prepared polygons, ``contains_xy``: the same values as one call per radius)."""
+    (prepared polygons, ``contains_xy``: the same values as one call per radius).
+
+    The distances to the walls and to the obstacles' boundaries are GEOS's, computed by
+    :func:`ring_distance` in numpy (the same floats as ``shapely.distance``, about five
+    times faster for a run's 2,000 logged points)."""
     xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-    points = shapely.points(xy)
+    x, y = xy[:, 0], xy[:, 1]
     workspace = box(*spec.bounds)
-    d = shapely.distance(workspace.exterior, points)
-    d = np.where(shapely.contains_xy(workspace, xy[:, 0], xy[:, 1]), d, -d)
+    d = ring_distance(np.asarray(workspace.exterior.coords), x, y)
+    d = np.where(shapely.contains_xy(workspace, x, y), d, -d)
     for vertices in spec.obstacles:
         polygon = Polygon(vertices)
         shapely.prepare(polygon)
-        e = shapely.distance(polygon.exterior, points)
-        e = np.where(shapely.contains_xy(polygon, xy[:, 0], xy[:, 1]), -e, e)
+        e = ring_distance(np.asarray(polygon.exterior.coords), x, y)
+        e = np.where(shapely.contains_xy(polygon, x, y), -e, e)
         d = np.minimum(d, e)
     return [d - radius for radius in radii]
+
+
+def ring_distance(ring: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Distance [m] from each point (x, y) to the polyline ``ring`` (N x 2 vertices, a
+    closed ring repeating its first), as ``shapely.distance(LineString(ring), points)``
+    gives it, to the last bit.
+
+    GEOS (``DistanceOp`` for a line and a point) takes the smallest of
+    ``Distance::pointToSegment`` over the segments in order, keeping a value only when
+    it is smaller (so a NaN never replaces one; a NaN point gets inf). This is that
+    loop, vectorised over the points, with each arithmetic operation GEOS does, in its
+    order: r = ((p - A) . (B - A)) / |B - A|^2; |p - A| for r <= 0, |p - B| for r >= 1,
+    else |s| |B - A| with s = ((A.y - p.y)(B.x - A.x) - (A.x - p.x)(B.y - A.y)) /
+    |B - A|^2, and |p - A| for a segment of one point (A == B). Each |.| is
+    sqrt(dx dx + dy dy). ``tests/diagrams/test_clearance.py`` checks it against
+    shapely on hostile points (on the segments, at the vertices, NaN, inf, 1e-9 and
+    1e9 m scales)."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    best = np.full(x.shape, np.inf)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for (ax, ay), (bx, by) in zip(ring[:-1].tolist(), ring[1:].tolist()):
+            px, py = x - ax, y - ay  # p - A
+            to_a = np.sqrt(px * px + py * py)
+            if ax == bx and ay == by:
+                dist = to_a
+            else:
+                ex, ey = bx - ax, by - ay
+                length2 = ex * ex + ey * ey
+                r = (px * ex + py * ey) / length2
+                qx, qy = x - bx, y - by
+                to_b = np.sqrt(qx * qx + qy * qy)
+                s = ((ay - y) * ex - (ax - x) * ey) / length2
+                dist = np.where(r <= 0.0, to_a, np.where(r >= 1.0, to_b,
+                                                         np.abs(s) * math.sqrt(length2)))
+            best = np.where(dist < best, dist, best)
+    return best
 
 
 def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,

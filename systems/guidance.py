@@ -170,15 +170,29 @@ def los_course(waypoints: np.ndarray, index: int, position: np.ndarray,
 
 
 def cross_track_distance(waypoints: np.ndarray, position: np.ndarray) -> np.ndarray | float:
-    """Distance [m] from point(s) (K x 2, or one point) to the nearest point of the polyline."""
+    """Distance [m] from point(s) (K x 2, or one point) to the nearest point of the polyline.
+
+    Per segment (A, B): t = clip(((p - A) . (B - A)) / max(|B - A|^2, 1e-300), 0, 1) and
+    the distance |p - (A + t (B - A))| (sqrt of the sum of the two squares), the smallest
+    over the segments (NaN if any is NaN). One pass per segment over the points (this
+    is called on a run's 2,000 logged points): the same floats as the K x S x 2
+    broadcast it replaced, which tests/systems/test_guidance.py keeps as the reference.
+    """
     points = np.atleast_2d(np.asarray(position, dtype=float))
+    px, py = points[:, 0], points[:, 1]
     a, b = np.asarray(waypoints[:-1], dtype=float), np.asarray(waypoints[1:], dtype=float)
     d = b - a  # segments (S x 2)
-    length2 = np.maximum(np.sum(d * d, axis=1), 1e-300)
-    rel = points[:, None, :] - a[None, :, :]  # (K x S x 2)
-    t = np.clip(np.sum(rel * d[None], axis=2) / length2[None], 0.0, 1.0)
-    nearest = a[None] + t[..., None] * d[None]
-    distance = np.min(np.linalg.norm(points[:, None, :] - nearest, axis=2), axis=1)
+    length2 = np.maximum(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1], 1e-300)
+    distance = None
+    for (ax, ay), (dx, dy), l2 in zip(a.tolist(), d.tolist(), length2.tolist()):
+        rx, ry = px - ax, py - ay
+        t = np.clip((rx * dx + ry * dy) / l2, 0.0, 1.0)
+        ex, ey = px - (ax + t * dx), py - (ay + t * dy)
+        dist = np.sqrt(ex * ex + ey * ey)
+        distance = dist if distance is None else np.minimum(distance, dist)
+    if distance is None:  # fewer than two waypoints: no segment (np.min would raise)
+        raise ValueError("cross_track_distance: waypoints need at least 2 points, got "
+                         f"{len(np.atleast_2d(waypoints))}")
     return float(distance[0]) if np.ndim(position) == 1 else distance
 
 

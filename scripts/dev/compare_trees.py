@@ -341,8 +341,11 @@ def _worker(tree: Path, out: Path, case_file: Path) -> int:
     make, simulator_class = simulation.MakeSimulationDiagram, simulation.Simulator
 
     def recording_make(*args, **kwargs):
-        record["built"] = make(*args, **kwargs)
-        return record["built"]
+        # The first build of a case is the one simulated: run() builds the diagram once
+        # more for its Graphviz text, and that one has no context.
+        built = make(*args, **kwargs)
+        record.setdefault("built", built)
+        return built
 
     def recording_simulator(diagram, *args):
         record["simulator"] = simulator_class(diagram, *args)

@@ -123,3 +123,33 @@ def test_desired_speed_is_the_min_of_its_three_limits_for_any_input():
         expected = min(p.cruise_speed, braking, corner)
         got = desired_speed(p, goal, waypoint, speed)
         assert got == expected and math.copysign(1, got) == math.copysign(1, expected)
+
+
+def _cross_track_broadcast(waypoints, position):
+    """The K x S x 2 broadcast cross_track_distance used before issue 13 (the reference)."""
+    points = np.atleast_2d(np.asarray(position, dtype=float))
+    a, b = np.asarray(waypoints[:-1], dtype=float), np.asarray(waypoints[1:], dtype=float)
+    d = b - a
+    length2 = np.maximum(np.sum(d * d, axis=1), 1e-300)
+    rel = points[:, None, :] - a[None, :, :]
+    t = np.clip(np.sum(rel * d[None], axis=2) / length2[None], 0.0, 1.0)
+    nearest = a[None] + t[..., None] * d[None]
+    return np.min(np.linalg.norm(points[:, None, :] - nearest, axis=2), axis=1)
+
+
+@pytest.mark.parametrize("scale", [1e-9, 1.0, 1e9])
+def test_cross_track_distance_is_the_broadcasts_to_the_bit(scale):
+    rng = np.random.default_rng(5)
+    waypoints = np.vstack([rng.uniform(-1, 1, size=(12, 2)), [[0.3, 0.3], [0.3, 0.3]]]) * scale
+    points = np.vstack([rng.uniform(-2, 2, size=(400, 2)) * scale, waypoints,
+                        [[np.nan, 0.0], [np.inf, 1.0]]])
+    ours, reference = cross_track_distance(waypoints, points), _cross_track_broadcast(
+        waypoints, points)
+    assert np.array_equal(ours, reference, equal_nan=True)
+    assert np.array_equal(ours[:-2].view(np.uint64), reference[:-2].view(np.uint64))
+    assert cross_track_distance(waypoints, points[3]) == reference[3]
+
+
+def test_cross_track_distance_needs_a_segment():
+    with pytest.raises(ValueError, match="at least 2 points"):
+        cross_track_distance(np.array([[0.0, 0.0]]), np.array([[1.0, 1.0]]))
