@@ -398,9 +398,10 @@ def run_one(run: dict[str, Any], marker_dir: str | None = None) -> dict[str, Any
     try:
         _import_modules(run)
         base = Path(run["base"])
-        scenario, folder = _load_run_scenario(base, run["overrides"], run["seed"])
+        scenario, folder, key = _load_run_scenario(base, run["overrides"], run["seed"])
         scenario.name = scenario.name or base.stem
-        summary = simulate(scenario=scenario, base_dir=folder, graphviz=False).summary
+        summary = simulate(scenario=scenario, base_dir=folder, graphviz=False,
+                           built=_reusable_diagram(key, scenario, folder)).summary
         record.update(ok=True, summary=summary)
     except ValueError as e:  # a run that cannot be planned or built is a finding, not a crash
         record.update(ok=False, error=" ".join(str(e).split()))
@@ -416,6 +417,26 @@ def run_one(run: dict[str, Any], marker_dir: str | None = None) -> dict[str, Any
 
 #: A worker's parsed scenarios: (base path, its text, overrides) -> (scenario, folder).
 _SCENARIOS: dict[tuple[str, bytes, str], tuple[Any, Path]] = {}
+#: A worker's diagrams, by the same key: the seeds of a sweep point share one.
+_DIAGRAMS: dict[tuple[str, bytes, str], tuple[Any, Any]] = {}  # (map, diagram)
+
+
+def _reusable_diagram(key, scenario, folder):
+    """The diagram this worker built for this sweep point's earlier seeds (built now for
+    its first, or again when its map file changed), or None when it cannot be reused (a
+    kind that is not built in: see :func:`diagrams.simulation.run`'s ``built``)."""
+    from diagrams import registry
+    from diagrams.simulation import MakeSimulationDiagram
+
+    if key is None or not registry.builtin_kinds(scenario):
+        return None
+    spec = resolve_map(scenario.map, folder)  # (a map file is parsed once per content)
+    entry = _DIAGRAMS.get(key)
+    if entry is None or entry[0] != spec:
+        if len(_DIAGRAMS) >= 8:  # a sweep's points in turn: a few diagrams are enough
+            _DIAGRAMS.clear()
+        entry = _DIAGRAMS[key] = (spec, MakeSimulationDiagram(scenario, folder))
+    return entry[1]
 
 
 def _load_run_scenario(base: Path, overrides: dict[str, Any], seed: int):
@@ -436,7 +457,7 @@ def _load_run_scenario(base: Path, overrides: dict[str, Any], seed: int):
             _SCENARIOS[key] = cached
     scenario = copy.deepcopy(cached[0])
     scenario.random_seed = seed
-    return validate(scenario), cached[1]
+    return validate(scenario), cached[1], key
 
 
 #: What a local pool's fork server imports once, before it forks the workers: the

@@ -392,3 +392,25 @@ register_controller("los", _los_controller)
 register_current("none", _no_current)
 register_current("constant", _water_current)
 register_current("sinusoidal", _water_current)
+
+#: The built-in factories, as registered above: (slot, kind) -> factory.
+_BUILTIN: dict[tuple[str, str], Factory] = {
+    (slot, kind): factory for slot, registry in _REGISTRIES.items()
+    for kind, factory in registry.items()}
+
+
+def builtin_kinds(scenario) -> bool:
+    """Whether every kind of ``scenario`` is built by its built-in factory (not one a
+    module registered or replaced). A planner that is a planning function
+    (:func:`planning.planners.register_planner`) counts as built in: it runs in the
+    built-in PlannerSystem, looked up by name when it plans. Such a scenario's diagram
+    does not depend on its ``random_seed`` (every random draw comes from the context), so
+    :func:`diagrams.simulation.run` may reuse it across seeds."""
+    for slot in SLOTS:
+        kind = getattr(scenario, slot).kind
+        factory = _REGISTRIES[slot].get(kind)
+        if factory is None and slot == "planner":
+            continue  # a planning function, in the built-in PlannerSystem
+        if factory is None or factory is not _BUILTIN.get((slot, kind)):
+            return False
+    return True

@@ -238,6 +238,30 @@ class SimulationResult:
     target_flags: np.ndarray | None = None
 
 
+def check_reusable(built: SimulationDiagram, scenario: Scenario, meshcat=None) -> None:
+    """Raise ValueError unless ``built`` may run ``scenario`` (see :func:`run`'s ``built``)."""
+    if meshcat is not None:
+        raise ValueError("run(built=...): a diagram built beforehand has no live view; "
+                         "pass meshcat without built")
+    if not registry.builtin_kinds(scenario):
+        raise ValueError("run(built=...): a diagram is reused only for built-in kinds (a "
+                         "registered kind's factory may read random_seed at build time)")
+    if not _same_but_seed(built.scenario, scenario):
+        raise ValueError("run(built=...): the diagram was built for another scenario (they "
+                         "may differ in random_seed only)")
+
+
+def _same_but_seed(a: Scenario, b: Scenario) -> bool:
+    """Whether two scenarios are equal in every field but ``random_seed`` (pydrake's
+    SimulatorConfig compares by identity, so by its fields here)."""
+    def config(c):
+        return tuple(getattr(c, f.name) for f in type(c).__fields__)
+
+    return config(a.simulator_config) == config(b.simulator_config) and dataclasses.replace(
+        a, random_seed=0, simulator_config=None) == dataclasses.replace(
+        b, random_seed=0, simulator_config=None)
+
+
 def eval_output(port, root_context) -> np.ndarray:
     """An output port's value, evaluated in the context of the system that owns it (a
     slot's port may belong to a leaf of an inlined subsystem, not to the slot's handle)."""
@@ -309,7 +333,8 @@ def ring_distance(ring: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
-        graphviz: bool = True, inline: bool = True) -> SimulationResult:
+        graphviz: bool = True, inline: bool = True,
+        built: SimulationDiagram | None = None) -> SimulationResult:
     """Build and simulate a scenario until the goal is reached or the duration ends.
 
     ``meshcat``: show the run live there (see :func:`MakeSimulationDiagram`).
@@ -318,9 +343,23 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
     the nested form (``plant``, ``sensor`` as boxes, built once more for it, without the
     live view), which has the same systems and connections as the inlined diagram run.
     ``inline``: see :func:`MakeSimulationDiagram` (the same results either way).
+    ``built``: a diagram to run instead of building one (a sweep's worker runs one per
+    sweep point for all its seeds: about 4.5 ms a run): made by
+    :func:`MakeSimulationDiagram` with this ``base_dir`` and ``inline``, without a live
+    view, for a scenario equal to this one but for ``random_seed``, of built-in kinds
+    only (:func:`diagrams.registry.builtin_kinds`: a kind's factory could read the seed).
+    Every run gets a fresh context seeded from its own ``random_seed``, so the results
+    are those of a fresh build, to the bit (tests/diagrams/test_diagram_reuse.py).
+
+    Raises:
+        ValueError: ``built`` made for another scenario, with a live view, or with kinds
+            that are not built in.
     """
     # Build the diagram and a context seeded from the scenario's one seed.
-    built = MakeSimulationDiagram(scenario, base_dir, meshcat, inline)
+    if built is None:
+        built = MakeSimulationDiagram(scenario, base_dir, meshcat, inline)
+    else:
+        check_reusable(built, scenario, meshcat)
     diagram, s = built.diagram, scenario
     simulator = Simulator(diagram)
     ApplySimulatorConfig(s.simulator_config, simulator)

@@ -40,8 +40,8 @@ def test_a_worker_parses_a_scenario_once_and_hands_out_independent_copies(tmp_pa
     base = tmp_path / "s.yaml"
     base.write_text(BASE.read_text().replace("../data", str(ROOT / "data")))
     overrides = {"planner": {"kind": "aco"}}
-    a, folder = ablation._load_run_scenario(base, overrides, 5)
-    b, _ = ablation._load_run_scenario(base, overrides, 6)
+    a, folder, _ = ablation._load_run_scenario(base, overrides, 5)
+    b, _, _ = ablation._load_run_scenario(base, overrides, 6)
     expected, expected_folder = load_scenario(base, yaml.safe_dump(overrides), 6)
     assert folder == expected_folder
     assert yaml_dump_typed(b) == yaml_dump_typed(expected)
