@@ -327,6 +327,8 @@ def _init_worker(parent_pid: int) -> None:
     process that made the pool: a forked worker's own parent is the fork server)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _worker_exit)
+    if hasattr(signal, "pthread_sigmask"):  # started with SIGINT blocked (_signals_held)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     if sys.platform.startswith("linux"):
         try:  # PR_SET_PDEATHSIG = 1: SIGTERM when our parent dies (a spawned worker's parent)
             ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)
@@ -672,32 +674,47 @@ def run_sweep(sweep: Sweep, out: Path,
 
 
 def _start_workers(executor: concurrent.futures.ProcessPoolExecutor) -> None:
-    """Start a local pool's workers now (with Ctrl-C ignored, as :func:`_submit` does)."""
-    with _ctrl_c_ignored():
+    """Start a local pool's workers now (with Ctrl-C held back, as :func:`_submit` does)."""
+    with _signals_held():
         for _ in range(executor._max_workers):
             executor.submit(_warm_up)
 
 
 def _submit(executor, runs, marker_dir):
-    """Submit every run (local workers are started with Ctrl-C ignored, as they would be)."""
-    with _ctrl_c_ignored():
+    """Submit every run (local workers are started with Ctrl-C held back, as they would be)."""
+    with _signals_held():
         return {executor.submit(run_one, r, marker_dir): r for r in runs}
 
 
 @contextlib.contextmanager
-def _ctrl_c_ignored():
-    """SIGINT ignored inside (in the main thread), so that the processes a pool starts
-    there (spawned workers, or the fork server and so its forks) inherit SIG_IGN and a
-    Ctrl-C reaches only the parent; restored on the way out."""
-    previous = signal.getsignal(signal.SIGINT)
-    ignore = threading.current_thread() is threading.main_thread()
-    if ignore:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # started children inherit SIG_IGN
+def _signals_held():
+    """Ctrl-C and SIGTERM held back inside, where a pool starts its processes, and taken on
+    the way out: this process is never interrupted with a worker half started. (The first
+    start of a fork server waits for its imports, 0.5 s or more: a Ctrl-C ignored there was
+    lost, and a SIGTERM there left a worker forked after this process had exited.) SIGINT
+    is blocked too, so the processes started here (spawned workers, or the fork server and
+    so its forks) inherit it blocked: a Ctrl-C to the process group does not reach them
+    before they ignore it (see :func:`_init_worker`)."""
+    caught: list[int] = []
+    handlers = {}
+    if threading.current_thread() is threading.main_thread():
+        handlers = {s: h for s in (signal.SIGINT, signal.SIGTERM)
+                    if (h := signal.getsignal(s)) is not None}
+        for s in handlers:
+            signal.signal(s, lambda signum, frame: caught.append(signum))
+    blocks = hasattr(signal, "pthread_sigmask")  # not on Windows
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if blocks else None
     try:
         yield
     finally:
-        if ignore:
-            signal.signal(signal.SIGINT, previous)
+        try:
+            for s, handler in handlers.items():
+                signal.signal(s, handler)
+        finally:
+            if blocks:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending Ctrl-C lands here
+        for s in dict.fromkeys(caught):
+            signal.raise_signal(s)
 
 
 def _progress_bar(total: int, initial: int, enabled: bool):
