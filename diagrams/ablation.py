@@ -352,15 +352,21 @@ def _init_worker(parent_pid: int) -> None:
 def _parent_watch(pid: int) -> Callable[[], None] | None:
     """A function that returns once process ``pid`` has exited, or None when it is gone
     already. On Linux it waits on a pidfd (no polling, and no confusion with a later
-    process given the same pid); elsewhere it polls ``pid`` every 0.2 s."""
+    process given the same pid); elsewhere, in a process that ``pid`` started with
+    multiprocessing, on the end of the pipe from it (closed when it exits, even while it is
+    a zombie not yet reaped, which a poll of the pid finds alive); else it polls ``pid``
+    every 0.2 s."""
     try:
         fd = os.pidfd_open(pid)
     except ProcessLookupError:
         return None
-    except (AttributeError, OSError):  # not Linux >= 5.3
+    except (AttributeError, OSError):  # not Linux >= 5.3 (or forbidden by seccomp)
         fd = None
     if fd is not None:
         return lambda: select.select([fd], [], [])
+    parent = multiprocessing.parent_process()
+    if parent is not None and parent.pid == pid:
+        return parent.join if parent.is_alive() else None
 
     def poll() -> None:
         while True:
