@@ -464,7 +464,20 @@ def local_executor(workers: int) -> concurrent.futures.ProcessPoolExecutor:
     replaced after a crash, start in a few milliseconds. A worker runs the code as the
     server imported it, as this process does: after editing amphisphere's code in a
     long-lived interpreter (a notebook), restart it. Elsewhere (Windows) the workers are
-    spawned, each importing the simulation itself."""
+    spawned, each importing the simulation itself.
+
+    Raises:
+        ValueError: when the main module is a script read from stdin (``python -``):
+            every worker imports the main module again, from its file, as spawned
+            processes do, and would die at start.
+    """
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if path is not None and getattr(getattr(main, "__spec__", None), "name", None) is None \
+            and not os.path.isfile(os.path.join(multiprocessing.process.ORIGINAL_DIR or "", path)):
+        raise ValueError(f"local workers cannot start: each imports the main module again, "
+                         f"and {path!r} is not a file (a script read from stdin?); save the "
+                         "script to a file, or pass it with python -c")
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload(_PRELOAD)  # (no effect once the server runs)
