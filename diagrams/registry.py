@@ -51,7 +51,7 @@ which saves Drake a level of recursion on every step. A user's factory may ignor
 ``build.inline`` and return a System.
 
 Kinds registered in a Python session exist in that process only: a sweep's
-``spawn`` workers see the built-in kinds and those registered by modules they
+workers see the built-in kinds and those registered by modules they
 import.
 """
 
