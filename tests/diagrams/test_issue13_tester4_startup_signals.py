@@ -11,11 +11,13 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import psutil
 import pytest
 
+from diagrams import ablation
 from tests.diagrams.test_sweep_robustness import NEVER_ARRIVES, ROOT, wait_for, write_sweep
 
 
@@ -71,3 +73,32 @@ def test_a_signal_while_the_fork_server_imports_stops_the_sweep(tmp_path, how):
     (line,) = err.strip().splitlines()
     assert "interrupted: 0 finished runs kept" in line and "--resume" in line
     assert not alive, alive
+
+
+def test_a_signal_while_workers_start_is_taken_when_they_have_started():
+    # Sent by another thread (so delivered to a thread of ours that does not hold it back,
+    # as tqdm's or the pool's): the started code runs to its end, then the signal lands.
+    def terminate(signum, frame):
+        raise KeyboardInterrupt("interrupted (SIGTERM)")
+
+    previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            finished = False
+            go = threading.Event()
+            sender = threading.Thread(target=lambda: go.wait() and os.kill(os.getpid(), sig))
+            sender.start()  # before: a thread started inside holds SIGINT back too
+            with pytest.raises(KeyboardInterrupt):
+                with ablation._signals_held():
+                    go.set()
+                    sender.join()
+                    deadline = time.monotonic() + 0.2
+                    while time.monotonic() < deadline:  # Python code: a handler would run here
+                        pass
+                    finished = True
+            assert finished, signal.Signals(sig).name
+        assert signal.getsignal(signal.SIGTERM) is terminate
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.pthread_sigmask(signal.SIG_BLOCK, []) == set()  # nothing held back after
