@@ -412,6 +412,12 @@ def run_one(run: dict[str, Any], marker_dir: str | None = None) -> dict[str, Any
         record.update(ok=True, summary=summary)
     except ValueError as e:  # a run that cannot be planned or built is a finding, not a crash
         record.update(ok=False, error=" ".join(str(e).split()))
+    except (SystemExit, KeyboardInterrupt) as e:  # raised by the run's code: its failure,
+        # not the end of the sweep, as the parent would take it from the future
+        if isinstance(e, KeyboardInterrupt) and threading.current_thread() is \
+                threading.main_thread() and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+            raise  # a Ctrl-C (a local worker ignores them)
+        record.update(ok=False, error=f"{type(e).__name__}: {' '.join(str(e).split())}")
     finally:
         if _MARKER is not None:
             _MARKER.unlink(missing_ok=True)
