@@ -455,7 +455,10 @@ def _load_run_scenario(base: Path, overrides: dict[str, Any], seed: int):
 
 #: What a local pool's fork server imports once, before it forks the workers: the
 #: parent's main module (as Python's forkserver does by default), the sweep runner and
-#: the simulation with its Drake bindings (about 0.5 s a process otherwise).
+#: the simulation with its Drake bindings (about 0.5 s a process otherwise). Python 3.11's
+#: fork server never imports ``__main__`` (CPython gh-126631, fixed in 3.13.8): each
+#: worker imports the main module itself, with the parent's sys.path and argv, as a
+#: spawned worker does.
 _PRELOAD = ["__main__", "diagrams.ablation", "diagrams.simulation"]
 
 
