@@ -327,6 +327,8 @@ def _init_worker(parent_pid: int) -> None:
     process that made the pool: a forked worker's own parent is the fork server)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _worker_exit)
+    if hasattr(signal, "pthread_sigmask"):  # started with SIGINT blocked (_signals_held)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     if sys.platform.startswith("linux"):
         try:  # PR_SET_PDEATHSIG = 1: SIGTERM when our parent dies (a spawned worker's parent)
             ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)
@@ -350,15 +352,21 @@ def _init_worker(parent_pid: int) -> None:
 def _parent_watch(pid: int) -> Callable[[], None] | None:
     """A function that returns once process ``pid`` has exited, or None when it is gone
     already. On Linux it waits on a pidfd (no polling, and no confusion with a later
-    process given the same pid); elsewhere it polls ``pid`` every 0.2 s."""
+    process given the same pid); elsewhere, in a process that ``pid`` started with
+    multiprocessing, on the end of the pipe from it (closed when it exits, even while it is
+    a zombie not yet reaped, which a poll of the pid finds alive); else it polls ``pid``
+    every 0.2 s."""
     try:
         fd = os.pidfd_open(pid)
     except ProcessLookupError:
         return None
-    except (AttributeError, OSError):  # not Linux >= 5.3
+    except (AttributeError, OSError):  # not Linux >= 5.3 (or forbidden by seccomp)
         fd = None
     if fd is not None:
         return lambda: select.select([fd], [], [])
+    parent = multiprocessing.parent_process()
+    if parent is not None and parent.pid == pid:
+        return parent.join if parent.is_alive() else None
 
     def poll() -> None:
         while True:
@@ -405,6 +413,12 @@ def run_one(run: dict[str, Any], marker_dir: str | None = None) -> dict[str, Any
         record.update(ok=True, summary=summary)
     except ValueError as e:  # a run that cannot be planned or built is a finding, not a crash
         record.update(ok=False, error=" ".join(str(e).split()))
+    except (SystemExit, KeyboardInterrupt) as e:  # raised by the run's code: its failure,
+        # not the end of the sweep, as the parent would take it from the future
+        if isinstance(e, KeyboardInterrupt) and threading.current_thread() is \
+                threading.main_thread() and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+            raise  # a Ctrl-C (a local worker ignores them)
+        record.update(ok=False, error=f"{type(e).__name__}: {' '.join(str(e).split())}")
     finally:
         if _MARKER is not None:
             _MARKER.unlink(missing_ok=True)
@@ -462,7 +476,10 @@ def _load_run_scenario(base: Path, overrides: dict[str, Any], seed: int):
 
 #: What a local pool's fork server imports once, before it forks the workers: the
 #: parent's main module (as Python's forkserver does by default), the sweep runner and
-#: the simulation with its Drake bindings (about 0.5 s a process otherwise).
+#: the simulation with its Drake bindings (about 0.5 s a process otherwise). Python 3.11's
+#: fork server never imports ``__main__`` (CPython gh-126631, fixed in 3.13.8): each
+#: worker imports the main module itself, with the parent's sys.path and argv, as a
+#: spawned worker does.
 _PRELOAD = ["__main__", "diagrams.ablation", "diagrams.simulation"]
 
 
@@ -477,7 +494,20 @@ def local_executor(workers: int) -> concurrent.futures.ProcessPoolExecutor:
     replaced after a crash, start in a few milliseconds. A worker runs the code as the
     server imported it, as this process does: after editing amphisphere's code in a
     long-lived interpreter (a notebook), restart it. Elsewhere (Windows) the workers are
-    spawned, each importing the simulation itself."""
+    spawned, each importing the simulation itself.
+
+    Raises:
+        ValueError: when the main module is a script read from stdin (``python -``):
+            every worker imports the main module again, from its file, as spawned
+            processes do, and would die at start.
+    """
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if path is not None and getattr(getattr(main, "__spec__", None), "name", None) is None \
+            and not os.path.isfile(os.path.join(multiprocessing.process.ORIGINAL_DIR or "", path)):
+        raise ValueError(f"local workers cannot start: each imports the main module again, "
+                         f"and {path!r} is not a file (a script read from stdin?); save the "
+                         "script to a file, or pass it with python -c")
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload(_PRELOAD)  # (no effect once the server runs)
@@ -693,32 +723,47 @@ def run_sweep(sweep: Sweep, out: Path,
 
 
 def _start_workers(executor: concurrent.futures.ProcessPoolExecutor) -> None:
-    """Start a local pool's workers now (with Ctrl-C ignored, as :func:`_submit` does)."""
-    with _ctrl_c_ignored():
+    """Start a local pool's workers now (with Ctrl-C held back, as :func:`_submit` does)."""
+    with _signals_held():
         for _ in range(executor._max_workers):
             executor.submit(_warm_up)
 
 
 def _submit(executor, runs, marker_dir):
-    """Submit every run (local workers are started with Ctrl-C ignored, as they would be)."""
-    with _ctrl_c_ignored():
+    """Submit every run (local workers are started with Ctrl-C held back, as they would be)."""
+    with _signals_held():
         return {executor.submit(run_one, r, marker_dir): r for r in runs}
 
 
 @contextlib.contextmanager
-def _ctrl_c_ignored():
-    """SIGINT ignored inside (in the main thread), so that the processes a pool starts
-    there (spawned workers, or the fork server and so its forks) inherit SIG_IGN and a
-    Ctrl-C reaches only the parent; restored on the way out."""
-    previous = signal.getsignal(signal.SIGINT)
-    ignore = threading.current_thread() is threading.main_thread()
-    if ignore:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # started children inherit SIG_IGN
+def _signals_held():
+    """Ctrl-C and SIGTERM held back inside, where a pool starts its processes, and taken on
+    the way out: this process is never interrupted with a worker half started. (The first
+    start of a fork server waits for its imports, 0.5 s or more: a Ctrl-C ignored there was
+    lost, and a SIGTERM there left a worker forked after this process had exited.) SIGINT
+    is blocked too, so the processes started here (spawned workers, or the fork server and
+    so its forks) inherit it blocked: a Ctrl-C to the process group does not reach them
+    before they ignore it (see :func:`_init_worker`)."""
+    caught: list[int] = []
+    handlers = {}
+    if threading.current_thread() is threading.main_thread():
+        handlers = {s: h for s in (signal.SIGINT, signal.SIGTERM)
+                    if (h := signal.getsignal(s)) is not None}
+        for s in handlers:
+            signal.signal(s, lambda signum, frame: caught.append(signum))
+    blocks = hasattr(signal, "pthread_sigmask")  # not on Windows
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if blocks else None
     try:
         yield
     finally:
-        if ignore:
-            signal.signal(signal.SIGINT, previous)
+        try:
+            for s, handler in handlers.items():
+                signal.signal(s, handler)
+        finally:
+            if blocks:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending Ctrl-C lands here
+        for s in dict.fromkeys(caught):
+            signal.raise_signal(s)
 
 
 def _progress_bar(total: int, initial: int, enabled: bool):
