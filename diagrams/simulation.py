@@ -14,6 +14,7 @@ files of ``scripts/run_scenario.py``.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import time
@@ -60,7 +61,7 @@ class SimulationDiagram:
     """
 
     diagram: Diagram
-    scenario: Scenario
+    scenario: Scenario  # a copy: the caller may change theirs (run's built= compares)
     map: MapSpec  # the map of the scenario, its robot_radius raised to the hull's if planned so
     systems: dict[str, Any]
     logger: Any
@@ -220,7 +221,7 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
 
     diagram = builder.Build()
     diagram.set_name("amphisphere")
-    return SimulationDiagram(diagram, s, spec, systems, logger, layout)
+    return SimulationDiagram(diagram, copy.deepcopy(s), spec, systems, logger, layout)
 
 
 @dataclasses.dataclass
