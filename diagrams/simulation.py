@@ -124,8 +124,7 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
         ValueError: for a bad map, kind or parameter (MapError, ScenarioError, ...).
     """
     s = validate(scenario)
-    spec = footprint_map(resolve_map(s.map, Path.cwd() if base_dir is None else base_dir),
-                         s.plant.sphere.radius, s.planner.plan_for_hull)
+    spec = _built_map(s, base_dir)
     builder = DiagramBuilder()
     build = registry.BuildContext(s, spec, builder, inline=inline)
     systems: dict[str, Any] = {}
@@ -239,9 +238,16 @@ class SimulationResult:
     target_flags: np.ndarray | None = None
 
 
-def check_reusable(built: SimulationDiagram, scenario: Scenario, meshcat=None) -> None:
+def _built_map(s: Scenario, base_dir: Path | None) -> MapSpec:
+    """The map a diagram of ``s`` is built on (a relative map.file from ``base_dir``)."""
+    return footprint_map(resolve_map(s.map, Path.cwd() if base_dir is None else base_dir),
+                         s.plant.sphere.radius, s.planner.plan_for_hull)
+
+
+def check_reusable(built: SimulationDiagram, scenario: Scenario, meshcat=None,
+                   base_dir: Path | None = None) -> None:
     """Raise ValueError unless ``built`` may run ``scenario`` (see :func:`run`'s ``built``)."""
-    if meshcat is not None:
+    if meshcat is not None or "live_view" in built.systems:
         raise ValueError("run(built=...): a diagram built beforehand has no live view; "
                          "pass meshcat without built")
     if not registry.builtin_kinds(scenario):
@@ -250,6 +256,9 @@ def check_reusable(built: SimulationDiagram, scenario: Scenario, meshcat=None) -
     if not _same_but_seed(built.scenario, scenario):
         raise ValueError("run(built=...): the diagram was built for another scenario (they "
                          "may differ in random_seed only)")
+    if _built_map(scenario, base_dir) != built.map:
+        raise ValueError("run(built=...): the diagram was built on another map (map.file "
+                         f"{scenario.map.file!r} from another base_dir, or edited since)")
 
 
 def _same_but_seed(a: Scenario, b: Scenario) -> bool:
@@ -360,7 +369,7 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
     if built is None:
         built = MakeSimulationDiagram(scenario, base_dir, meshcat, inline)
     else:
-        check_reusable(built, scenario, meshcat)
+        check_reusable(built, scenario, meshcat, base_dir)
     diagram, s = built.diagram, scenario
     simulator = Simulator(diagram)
     ApplySimulatorConfig(s.simulator_config, simulator)
