@@ -196,9 +196,14 @@ def validate(scenario: Scenario) -> Scenario:
         raise ScenarioError(f"simulator_config.max_step_size: must be > 0, got {c.max_step_size}")
     if not c.accuracy > 0:
         raise ScenarioError(f"simulator_config.accuracy: must be > 0, got {c.accuracy}")
-    if c.target_realtime_rate < 0:
+    if not c.target_realtime_rate >= 0:  # NaN too
         raise ScenarioError(f"simulator_config.target_realtime_rate: must be >= 0, "
                             f"got {c.target_realtime_rate}")
+    if not (math.isfinite(c.start_time) and c.start_time < s.simulation_duration):
+        # Drake's Simulator aborts the process for these (it cannot advance to the duration).
+        raise ScenarioError(f"simulator_config.start_time: must be a finite time [s] before "
+                            f"simulation_duration ({s.simulation_duration:g} s), "
+                            f"got {c.start_time}")
     s.planner.aco = _revalidate(s.planner.aco, "planner.aco")
     if s.planner.order not in ORDER_SOLVERS:
         raise ScenarioError(f"planner.order: unknown order solver {s.planner.order!r}; "
