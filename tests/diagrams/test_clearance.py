@@ -52,6 +52,7 @@ def test_ring_distance_is_shapelys_to_the_bit(name, scale):
     assert same_bits(ring_distance(ring, xy[:, 0], xy[:, 1]), shapely_distances(ring, xy))
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # shapely's, for the inf and huge points
 def test_ring_distance_of_non_finite_points_is_shapelys():
     ring = np.asarray(RINGS["square"], dtype=float)
     xy = np.array([[math.nan, 1.5], [1.5, math.nan], [math.nan, math.nan], [math.inf, 1.5],

@@ -137,6 +137,7 @@ def _cross_track_broadcast(waypoints, position):
     return np.min(np.linalg.norm(points[:, None, :] - nearest, axis=2), axis=1)
 
 
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")  # the inf point
 @pytest.mark.parametrize("scale", [1e-9, 1.0, 1e9])
 def test_cross_track_distance_is_the_broadcasts_to_the_bit(scale):
     rng = np.random.default_rng(5)
