@@ -15,7 +15,9 @@ machine is shared: the wall times move with its load, the CPU times much less, a
 the machine's own speed drifts (we saw the same code 40 % slower an hour later), so
 the report also gives the real-time factor of the C++ floor probe
 (``diagrams.benchmarking``, 5 runs before and 5 after the sweeps): a sweep's wall
-time is comparable between reports only together with it.
+time is comparable between reports only together with it. The report says whether
+the probe ran within the band it ran at when issue 13 set the 15 s target (RTF
+870-1160, before and after the sweeps): the target is for that machine speed.
 """
 
 import json
@@ -31,6 +33,9 @@ from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json
 
 ROOT = Path(__file__).resolve().parents[1]
+#: The C++ floor probe's RTF on this machine when issue 13 set the targets (its text:
+#: "RTF 870-1160"): a sweep's wall time is held to the target at that machine speed.
+REFERENCE_FLOOR_RTF = (870.0, 1160.0)
 
 
 def main(argv=None) -> int:
@@ -96,7 +101,10 @@ def main(argv=None) -> int:
               "wall_time_s": {str(k): v for k, v in times.items()},
               "median_per_run": {str(k): v for k, v in split.items()},
               "speedup_1_to_2": times[1] / times[2], "target_wall_time_2_workers_s": 15.0,
-              "target_speedup": 1.7}
+              "target_speedup": 1.7,
+              "floor_rtf_reference_band": list(REFERENCE_FLOOR_RTF),
+              "machine_at_reference_speed": all(
+                  REFERENCE_FLOOR_RTF[0] <= f <= REFERENCE_FLOOR_RTF[1] for f in floor)}
     atomic_write_json(out / "bench_ablation.json", result)
     print(f"{'workers':>7} {'wall [s]':>9} {'runs/s':>7} {'run [s]':>8} {'plan [s]':>9} "
           f"{'sim [s]':>8} {'rest [s]':>9} {'cpu [s]':>8} {'overhead [s]':>13}")
@@ -113,7 +121,9 @@ def main(argv=None) -> int:
           f"2 workers: {times[2]:.1f} s for {args.runs} runs (target <= 15 s)"
           f"{'; batched ants' if args.batched_ants else ''}")
     print(f"machine speed: C++ floor probe RTF {floor[0]:.0f} before, {floor[1]:.0f} after "
-          "the sweeps (median of 5)")
+          f"the sweeps (median of 5); at the issue's reference speed (RTF "
+          f"{REFERENCE_FLOOR_RTF[0]:g}-{REFERENCE_FLOOR_RTF[1]:g} before and after): "
+          f"{'yes' if result['machine_at_reference_speed'] else 'no'}")
     return 0
 
 
