@@ -491,7 +491,8 @@ def local_executor(workers: int) -> concurrent.futures.ProcessPoolExecutor:
     imports :data:`_PRELOAD` once, and every worker of every later pool is a fork of it.
     (Forking is safe there, unlike forking this process: the server has only imported
     modules, built no Drake system and started no Python thread; numpy's OpenBLAS
-    thread is re-made in the child by OpenBLAS's own fork handler.)
+    stops its own threads before a fork, in its fork handler, and starts them again
+    when needed.)
     The first pool starts in about the time of one import (0.5 s here) instead of one
     import per worker side by side; later pools in the same process, and a worker
     replaced after a crash, start in a few milliseconds. A worker runs the code as the
