@@ -22,7 +22,8 @@ from pydrake.symbolic import Variable, if_then_else
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     Demultiplexer,
-    Multiplexer,
+    Selector,
+    SelectorParams,
     SymbolicVectorSystem,
     TrajectorySource,
     ZeroOrderHold,
@@ -61,11 +62,11 @@ class SymbolicNdiSensor(_NdiSensorPorts, Diagram):
     Inside: ``held``, a ``ZeroOrderHold`` at the sampling rate of two rows: the
     newest sample and the one before it, each the true pose, the standard normal
     noise, the sample time and a valid flag, as sampled (both start as an empty
-    slot at t = 0 with valid 0). Its input, the rows to hold next, is the
-    ``Multiplexer`` ``rows`` of the sample to take now (the pose, from the
-    ``Demultiplexer`` ``state`` that drops the velocities; the noise input;
-    ``clock``'s (t, 1)) and the newer held row (split off by the
-    ``Demultiplexer`` ``held_rows``). ``model``, a ``SymbolicVectorSystem`` of the
+    slot at t = 0 with valid 0). Its input, the rows to hold next, comes from
+    ``rows``, one ``Selector`` that copies the sample to take now (the pose from the
+    state input, without the velocities; the noise input; ``clock``'s (t, 1)) and the
+    newer held row (issue 13: one Selector instead of two Demultiplexers and a
+    Multiplexer, 2 % of a paper run). ``model``, a ``SymbolicVectorSystem`` of the
     held rows and the time (split by the ``Demultiplexer`` ``outputs``), delivers
     the measurement: the newer held row with t_sample + latency <= t + 1e-9 (the
     test of :func:`~systems.ndi_sensor.delivered_sample`), else the older one, as
@@ -167,22 +168,33 @@ def _add_sensor_systems(builder: DiagramBuilder, prefix: str, p: NdiParameters) 
     clock = builder.AddNamedSystem(f"{prefix}clock", TrajectorySource(
         PiecewisePolynomial.FirstOrderHold([0.0, _CLOCK_END],
                                            [[0.0, _CLOCK_END], [1.0, 1.0]])))
-    state = builder.AddNamedSystem(f"{prefix}state", Demultiplexer([3, 3]))  # pose, velocities
-    rows = builder.AddNamedSystem(f"{prefix}rows", Multiplexer([3, 3, 2, _ROW]))
+    # The rows to hold next, in one Selector (copies only): the pose of the state, the
+    # noise, the clock's (t, 1), and the newer held row (it becomes the older one).
+    rows = builder.AddNamedSystem(f"{prefix}rows", Selector(SelectorParams(
+        inputs=[SelectorParams.InputPortParams(name="state", size=6),
+                SelectorParams.InputPortParams(name="noise", size=3),
+                SelectorParams.InputPortParams(name="clock", size=2),
+                SelectorParams.InputPortParams(name="held", size=2 * _ROW)],
+        outputs=[SelectorParams.OutputPortParams(name="rows", selections=[
+            *(SelectorParams.OutputSelection(input_port_index=0, input_offset=k)
+              for k in range(3)),
+            *(SelectorParams.OutputSelection(input_port_index=1, input_offset=k)
+              for k in range(3)),
+            *(SelectorParams.OutputSelection(input_port_index=2, input_offset=k)
+              for k in range(2)),
+            *(SelectorParams.OutputSelection(input_port_index=3, input_offset=k)
+              for k in range(_ROW))])])))
     held = builder.AddNamedSystem(f"{prefix}held", ZeroOrderHold(p.period, 2 * _ROW))
-    split = builder.AddNamedSystem(f"{prefix}held_rows", Demultiplexer([_ROW, _ROW]))
     model = builder.AddNamedSystem(f"{prefix}model", _delivery(p))
     outputs = builder.AddNamedSystem(f"{prefix}outputs", Demultiplexer([3, 1]))
-    builder.Connect(state.get_output_port(0), rows.get_input_port(0))
     builder.Connect(clock.get_output_port(0), rows.get_input_port(2))
-    builder.Connect(split.get_output_port(0), rows.get_input_port(3))  # newer -> older
     builder.Connect(rows.get_output_port(0), held.get_input_port(0))
-    builder.Connect(held.get_output_port(0), split.get_input_port(0))
+    builder.Connect(held.get_output_port(0), rows.get_input_port(3))  # newer -> older
     builder.Connect(held.get_output_port(0), model.get_input_port(0))
     builder.Connect(model.get_output_port(0), outputs.get_input_port(0))
     return SubsystemParts(
-        [clock, state, rows, held, split, model, outputs],
-        {"state": state.get_input_port(0), "noise": rows.get_input_port(1)},
+        [clock, rows, held, model, outputs],
+        {"state": rows.get_input_port(0), "noise": rows.get_input_port(1)},
         {"measured_pose": outputs.get_output_port(0),
          "measurement_valid": outputs.get_output_port(1)})
 

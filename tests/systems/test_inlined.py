@@ -132,7 +132,8 @@ def test_an_inlined_sensor_has_the_nested_ports_and_refuses_what_the_constructor
     for i in range(nested.num_output_ports()):
         port = nested.get_output_port(i)
         assert inlined.GetOutputPort(port.get_name()).size() == port.size()
-    assert len(inlined.leaf_systems()) == 7
+    assert len(inlined.leaf_systems()) == len(nested.GetSystems()) == 5  # clock, rows, held,
+    # model, outputs
     dropouts = NdiParameters(dropout_probability=0.1)
     for build in (lambda: SymbolicNdiSensor(dropouts),
                   lambda: SymbolicNdiSensor.inline(DiagramBuilder(), "sensor", dropouts)):
