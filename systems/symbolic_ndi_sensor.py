@@ -66,7 +66,8 @@ class SymbolicNdiSensor(_NdiSensorPorts, Diagram):
     ``rows``, one ``Selector`` that copies the sample to take now (the pose from the
     state input, without the velocities; the noise input; ``clock``'s (t, 1)) and the
     newer held row (issue 13: one Selector instead of two Demultiplexers and a
-    Multiplexer, 2 % of a paper run). ``model``, a ``SymbolicVectorSystem`` of the
+    Multiplexer: 6.6 % fewer instructions a simulated second of the paper run).
+    ``model``, a ``SymbolicVectorSystem`` of the
     held rows and the time (split by the ``Demultiplexer`` ``outputs``), delivers
     the measurement: the newer held row with t_sample + latency <= t + 1e-9 (the
     test of :func:`~systems.ndi_sensor.delivered_sample`), else the older one, as
