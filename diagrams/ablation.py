@@ -432,7 +432,7 @@ def run_one(run: dict[str, Any], marker_dir: str | None = None) -> dict[str, Any
 #: A worker's parsed scenarios: (base path, its text, overrides) -> (scenario, folder).
 _SCENARIOS: dict[tuple[str, bytes, str], tuple[Any, Path]] = {}
 #: A worker's diagrams, by the same key: the seeds of a sweep point share one.
-_DIAGRAMS: dict[tuple[str, bytes, str], tuple[Any, Any]] = {}  # (map, diagram)
+_DIAGRAMS: dict[tuple[str, bytes, str], Any] = {}
 
 
 def _reusable_diagram(key, scenario, folder):
@@ -440,17 +440,16 @@ def _reusable_diagram(key, scenario, folder):
     its first, or again when its map file changed), or None when it cannot be reused (a
     kind that is not built in: see :func:`diagrams.simulation.run`'s ``built``)."""
     from diagrams import registry
-    from diagrams.simulation import MakeSimulationDiagram
+    from diagrams.simulation import MakeSimulationDiagram, resolved_map
 
     if key is None or not registry.builtin_kinds(scenario):
         return None
-    spec = resolve_map(scenario.map, folder)  # (a map file is parsed once per content)
-    entry = _DIAGRAMS.get(key)
-    if entry is None or entry[0] != spec:
+    built = _DIAGRAMS.get(key)
+    if built is None or built.source_map != resolved_map(scenario, folder):
         if len(_DIAGRAMS) >= 8:  # a sweep's points in turn: a few diagrams are enough
             _DIAGRAMS.clear()
-        entry = _DIAGRAMS[key] = (spec, MakeSimulationDiagram(scenario, folder))
-    return entry[1]
+        built = _DIAGRAMS[key] = MakeSimulationDiagram(scenario, folder)
+    return built
 
 
 def _load_run_scenario(base: Path, overrides: dict[str, Any], seed: int):

@@ -66,6 +66,9 @@ class SimulationDiagram:
     systems: dict[str, Any]
     logger: Any
     log_layout: dict[str, slice]
+    # The scenario's map as resolved (before the hull's radius): what run(built=...)
+    # compares, since ``map`` follows from it and the scenario.
+    source_map: MapSpec | None = None
 
     @property
     def loggers(self) -> dict[str, "SignalLogger"]:
@@ -124,7 +127,8 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
         ValueError: for a bad map, kind or parameter (MapError, ScenarioError, ...).
     """
     s = validate(scenario)
-    spec = _built_map(s, base_dir)
+    source_map = resolved_map(s, base_dir)
+    spec = footprint_map(source_map, s.plant.sphere.radius, s.planner.plan_for_hull)
     builder = DiagramBuilder()
     build = registry.BuildContext(s, spec, builder, inline=inline)
     systems: dict[str, Any] = {}
@@ -220,7 +224,8 @@ def MakeSimulationDiagram(scenario: Scenario, base_dir: Path | None = None,
 
     diagram = builder.Build()
     diagram.set_name("amphisphere")
-    return SimulationDiagram(diagram, copy.deepcopy(s), spec, systems, logger, layout)
+    return SimulationDiagram(diagram, copy.deepcopy(s), spec, systems, logger, layout,
+                             source_map)
 
 
 @dataclasses.dataclass
@@ -238,10 +243,10 @@ class SimulationResult:
     target_flags: np.ndarray | None = None
 
 
-def _built_map(s: Scenario, base_dir: Path | None) -> MapSpec:
-    """The map a diagram of ``s`` is built on (a relative map.file from ``base_dir``)."""
-    return footprint_map(resolve_map(s.map, Path.cwd() if base_dir is None else base_dir),
-                         s.plant.sphere.radius, s.planner.plan_for_hull)
+def resolved_map(s: Scenario, base_dir: Path | None) -> MapSpec:
+    """The scenario's map (a relative map.file from ``base_dir``, default the working
+    folder), before the hull's radius: a map file is parsed once per content."""
+    return resolve_map(s.map, Path.cwd() if base_dir is None else base_dir)
 
 
 def check_reusable(built: SimulationDiagram, scenario: Scenario, meshcat=None,
@@ -256,7 +261,7 @@ def check_reusable(built: SimulationDiagram, scenario: Scenario, meshcat=None,
     if not _same_but_seed(built.scenario, scenario):
         raise ValueError("run(built=...): the diagram was built for another scenario (they "
                          "may differ in random_seed only)")
-    if _built_map(scenario, base_dir) != built.map:
+    if resolved_map(scenario, base_dir) != built.source_map:  # (the footprint follows)
         raise ValueError("run(built=...): the diagram was built on another map (map.file "
                          f"{scenario.map.file!r} from another base_dir, or edited since)")
 
@@ -362,8 +367,8 @@ def run(*, scenario: Scenario, base_dir: Path | None = None, meshcat=None,
     are those of a fresh build, to the bit (tests/diagrams/test_diagram_reuse.py).
 
     Raises:
-        ValueError: ``built`` made for another scenario, with a live view, or with kinds
-            that are not built in.
+        ValueError: ``built`` made for another scenario or map, with a live view, or with
+            kinds that are not built in.
     """
     # Build the diagram and a context seeded from the scenario's one seed.
     if built is None:

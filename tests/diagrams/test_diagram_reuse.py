@@ -108,6 +108,6 @@ def test_a_worker_reuses_a_points_diagram_and_rebuilds_it_for_a_changed_map(tmp_
     (tmp_path / "m.yaml").write_text(text.replace("goal: [3.20, 1.80]", "goal: [3.10, 1.70]"))
     moved = ablation.run_one({**point, "run_id": "r6", "seed": 6})
     (new_entry,) = ablation._DIAGRAMS.values()
-    assert new_entry[1] is not entry[1] and new_entry[0].goal == (3.1, 1.7)
+    assert new_entry is not entry and new_entry.source_map.goal == (3.1, 1.7)
     assert moved["ok"] and moved["summary"]["planned_length_m"] != records[0]["summary"][
         "planned_length_m"]
