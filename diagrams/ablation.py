@@ -368,23 +368,18 @@ def _parent_watch(pid: int) -> Callable[[], None] | None:
     if parent is not None and parent.pid == pid:
         return parent.join if parent.is_alive() else None
 
+    def alive() -> bool:
+        try:
+            os.kill(pid, 0)
+        except (ProcessLookupError, PermissionError):  # gone, or a later process's pid
+            return False  # owned by someone else (it cannot be our parent)
+        return True
+
     def poll() -> None:
-        while True:
-            try:
-                os.kill(pid, 0)
-            except ProcessLookupError:
-                return
-            except PermissionError:  # alive, owned by someone else (cannot be our parent)
-                return
+        while alive():
             time.sleep(0.2)
 
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return None
-    except PermissionError:
-        return None
-    return poll
+    return poll if alive() else None
 
 
 def _warm_up() -> int:
