@@ -40,6 +40,7 @@ class SubsystemParts:
     leaves: list[System]
     inputs: dict[str, InputPort]
     outputs: dict[str, OutputPort]
+    owner: System  # the leaf that holds the subsystem's state
 
     def export(self, builder: DiagramBuilder) -> None:
         """Export every port under its name (for the nested Diagram, before BuildInto)."""

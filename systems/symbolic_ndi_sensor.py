@@ -197,7 +197,7 @@ def _add_sensor_systems(builder: DiagramBuilder, prefix: str, p: NdiParameters) 
         [clock, rows, held, model, outputs],
         {"state": rows.get_input_port(0), "noise": rows.get_input_port(1)},
         {"measured_pose": outputs.get_output_port(0),
-         "measurement_valid": outputs.get_output_port(1)})
+         "measurement_valid": outputs.get_output_port(1)}, owner=held)
 
 
 class InlinedNdiSensor(_NdiSensorPorts, InlinedSubsystem):
@@ -205,8 +205,7 @@ class InlinedNdiSensor(_NdiSensorPorts, InlinedSubsystem):
     same ports, its held samples in the ``<name>/held`` leaf."""
 
     def __init__(self, name: str, parts: SubsystemParts):
-        held = next(s for s in parts.leaves if s.get_name().endswith("/held"))
-        super().__init__(name, parts.inputs, parts.outputs, held, parts.leaves)
+        super().__init__(name, parts.inputs, parts.outputs, parts.owner, parts.leaves)
 
 
 def _delivery(p: NdiParameters) -> SymbolicVectorSystem:

@@ -108,7 +108,7 @@ class SymbolicPlanarPlant(_PlanarPlantPorts, Diagram):
         builder = DiagramBuilder()
         parts = _add_plant_systems(builder, "", num_states, model, initial_pose, current,
                                    self.MODE)
-        self._num_states, self._offset, self._dynamics = num_states, parts.offset, parts.dynamics
+        self._num_states, self._offset, self._dynamics = num_states, parts.offset, parts.owner
         parts.export(builder)
         builder.BuildInto(self)
 
@@ -152,9 +152,8 @@ def rest_state(num_states: int, pose) -> np.ndarray:
 @dataclasses.dataclass
 class _PlantParts(SubsystemParts):
     """What :func:`_add_plant_systems` added: its leaves and ports, the symbolic system
-    holding the state, and the state's offset from the initial pose."""
+    holding the state (``owner``), and the state's offset from the initial pose."""
 
-    dynamics: SymbolicVectorSystem
     offset: np.ndarray
 
 
@@ -199,7 +198,7 @@ def _add_plant_systems(builder: DiagramBuilder, prefix: str, num_states: int, mo
         ports_in = {"jet_thrusts": system.get_input_port(0)}
     ports_out = {"state": demux.get_output_port(0), "pose": demux.get_output_port(1),
                  "mode": demux.get_output_port(2)}
-    return _PlantParts(leaves, ports_in, ports_out, dynamics=system, offset=offset)
+    return _PlantParts(leaves, ports_in, ports_out, owner=system, offset=offset)
 
 
 class InlinedPlanarPlant(_PlanarPlantPorts, InlinedSubsystem):
@@ -210,9 +209,9 @@ class InlinedPlanarPlant(_PlanarPlantPorts, InlinedSubsystem):
     REQUIRES_CURRENT_INPUTS = True
 
     def __init__(self, name: str, parts: _PlantParts, mode: float):
-        super().__init__(name, parts.inputs, parts.outputs, parts.dynamics, parts.leaves)
+        super().__init__(name, parts.inputs, parts.outputs, parts.owner, parts.leaves)
         self.MODE = mode
-        self._dynamics = parts.dynamics
+        self._dynamics = parts.owner
         self._offset = parts.offset
         self._num_states = len(parts.offset)
 
