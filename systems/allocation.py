@@ -137,6 +137,15 @@ class JetAllocator:
                                       self._yaw_up, self._yaw_down)
             if self._every_jet_moves_mu else self._allocate)
 
+    def straight_line_constants(self):
+        """(B^+ rows, null direction, force cap, moment cap, yaw up, yaw down): the constants
+        of the straight-line allocation (the controller's compiled tick repeats it), or None
+        when it does not apply (a jet that does not move mu: :meth:`_allocate` is used)."""
+        if not self._every_jet_moves_mu:
+            return None
+        return (self._pinv, self.null, self._force_cap, self._moment_cap, self._yaw_up,
+                self._yaw_down)
+
     def __reduce__(self):
         # Everything follows from B (the straight-line code is a closure, which pickle
         # cannot store): rebuild from it.

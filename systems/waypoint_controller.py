@@ -26,6 +26,11 @@ from systems.guidance import (
 )
 from systems.hydrodynamics import SphereParameters, surge_drag_function
 
+try:  # the common tick in C (built by pip install; see systems/_controller_core.c)
+    from systems import _controller_core
+except ImportError:  # built without a C compiler: the Python code alone, the same floats
+    _controller_core = None
+
 #: Estimator state: x, y, psi, x_dot, y_dot, psi_dot, initialised flag, time since the
 #: last valid sample [s].
 _ESTIMATE_SIZE = 8
@@ -67,6 +72,16 @@ class WaypointController(LeafSystem):
     the segments' geometry live in a cache entry of the Context (invalidated when
     the waypoints or target flags change).
 
+    Speed (issue 13): the common tick (a started estimate, tracking not lost for long,
+    no targets, not dwelling) runs in C, ``systems/_controller_core.c``, which repeats
+    the arithmetic of this class's Python code operation for operation and gives the
+    same floats (``tests/systems/test_controller_core.py`` compares both, bit for bit,
+    on hostile states and in closed loop). Every other tick, every input that is not
+    finite and every floating-point exception runs the Python code, which stays the
+    reference. Where the extension was not built (no C compiler at install) all ticks
+    run in Python: the same results, a run about 20 % slower. ``compiled=False`` forces
+    the Python code.
+
     .. pydrake_system::
         name: WaypointController
         input_ports:
@@ -100,6 +115,8 @@ class WaypointController(LeafSystem):
             the mode's speed (cruise capped by this limit on land, by ``speed_limit``
             in water) and whether the robot coasts (in water) or stops (on land).
             None: the ``mode`` input is ignored.
+        compiled: run the common tick in C when the extension is built (the same
+            floats); False: every tick in Python.
     """
 
     #: Its update event stops a Simulator at the goal (diagrams.simulation.run needs no monitor).
@@ -107,7 +124,8 @@ class WaypointController(LeafSystem):
 
     def __init__(self, parameters: ControllerParameters, sphere: SphereParameters,
                  jets: JetParameters, speed_limit: float = math.inf,
-                 coasting_plant: bool = True, land_speed_limit: float | None = None):
+                 coasting_plant: bool = True, land_speed_limit: float | None = None,
+                 compiled: bool = True):
         super().__init__()
         self._coasting_plant = bool(coasting_plant)
         if not speed_limit > 0:
@@ -122,13 +140,20 @@ class WaypointController(LeafSystem):
         self._jets = jets
         self._allocator = JetAllocator(allocation_matrix(jets))
         self._drag = surge_drag_function(sphere)  # drag [N] at a speed [m/s]
+        # The C tick's parameters (water, land), or None: every tick in Python.
+        self._core = self._core_land = None
+        allocation = self._allocator.straight_line_constants()
+        if compiled and _controller_core is not None and allocation is not None:
+            self._core = self._core_parameters(self._p, allocation)
+            if self._p_land is not None:
+                self._core_land = self._core_parameters(self._p_land, allocation)
         self._waypoints_port = self.DeclareAbstractInputPort(
             "waypoints", Value(np.zeros((0, 2))))
         self._flags_port = self.DeclareAbstractInputPort(
             "target_flags", Value(np.zeros(0, dtype=bool)))
         self._route_cache = self.DeclareCacheEntry(
             "(waypoints as (x, y) float pairs, indices of the target waypoints)",
-            ValueProducer(allocate=lambda: AbstractValue.Make(([], [], [], [])),
+            ValueProducer(allocate=lambda: AbstractValue.Make(([], [], [], [], None)),
                           calc=self._calc_route),
             {self._flags_port.ticket(), self._waypoints_port.ticket()})
         self._pose_port = self.DeclareVectorInputPort("measured_pose", 3)
@@ -171,18 +196,35 @@ class WaypointController(LeafSystem):
     def get_mission_status_output_port(self):
         return self._mission_port
 
+    def _core_parameters(self, p: ControllerParameters, allocation):
+        """The C tick's parameters: the gains of ``p``, the drag, the allocation's constants."""
+        pinv, null, force_cap, moment_cap, yaw_up, yaw_down = allocation
+        return _controller_core.make_params([
+            p.period, p.lookahead, p.acceptance_radius, p.anticipation_time, p.cruise_speed,
+            p.braking_deceleration, p.min_corner_fraction, p.heading_kp, p.heading_kd,
+            p.velocity_kp, p.force_deadband, p.goal_tolerance, p.stop_speed,
+            p.estimator_alpha, p.estimator_beta, p.max_dead_reckoning,
+            self._sphere.linear_damping, self._sphere.quadratic_damping,
+            float(self._jets.max_thrust), force_cap, moment_cap, yaw_up, yaw_down,
+            *(float(v) for row in pinv for v in row), *(float(v) for v in null)])
+
     def _calc_route(self, context, value) -> None:
         """(The waypoints as a list of float pairs, the indices of the flagged waypoints in
-        order, the segments' geometry, the corners' cosines): the cache entry's calc, one
-        Eval a tick for all (computed once per plan, not each tick)."""
+        order, the segments' geometry, the corners' cosines, the same for the C tick or
+        None): the cache entry's calc, one Eval a tick for all (computed once per plan, not
+        each tick)."""
         waypoints = np.asarray(self._waypoints_port.Eval(context), dtype=float).reshape(-1, 2)
         flags = np.asarray(self._flags_port.Eval(context) if self._flags_port.HasValue(context)
                            else np.zeros(0, dtype=bool), dtype=bool).reshape(-1)
         if flags.size and flags.size != len(waypoints):
             raise ValueError(f"target_flags: {flags.size} flags for {len(waypoints)} waypoints")
         path = [(float(x), float(y)) for x, y in waypoints]
-        value.set_value((path, [int(k) for k in np.flatnonzero(flags)],
-                         segment_geometries(path), corner_cosines(path)))
+        targets = [int(k) for k in np.flatnonzero(flags)]
+        geometries, cosines = segment_geometries(path), corner_cosines(path)
+        compiled = None
+        if self._core is not None and not targets and len(path) >= 2:
+            compiled = _CompiledRoute(_controller_core.make_route(path, geometries, cosines))
+        value.set_value((path, targets, geometries, cosines, compiled))
 
     def _brake(self, estimate: list[float]) -> list[float] | tuple[float, ...]:
         """Jet thrusts that brake a coasting robot without measurements; updates the estimate.
@@ -219,11 +261,26 @@ class WaypointController(LeafSystem):
         # the same order (so the same IEEE results).
         p = self._p
         coasting = self._coasting_plant
+        core = self._core
         if self._p_land is not None and self._mode_port.HasValue(context):
             on_land = self._mode_port.Eval(context)[0] < 0.5
             p = self._p_land if on_land else self._p
+            core = self._core_land if on_land else self._core
             coasting = not on_land
-        path, targets, geometries, cosines = self._route_cache.Eval(context)
+        path, targets, geometries, cosines, compiled = self._route_cache.Eval(context)
+        if compiled is not None:  # the common tick in C (None: not handled, memory untouched)
+            memory_view = discrete_state.get_mutable_value(self._memory_index)
+            fast = _controller_core.step(core, compiled.route, memory_view,
+                                         self._pose_port.Eval(context),
+                                         self._valid_port.Eval(context))
+            if fast is not None:
+                thrusts, status_changed, reached = fast
+                if status_changed:
+                    discrete_state.get_mutable_value(self._status_index)[:] = memory_view[8:10]
+                discrete_state.get_mutable_value(self._thrust_index)[:] = thrusts
+                if reached:
+                    return EventStatus.ReachedTermination(self, "goal reached")
+                return None
         measured = self._pose_port.Eval(context).tolist()
         valid = self._valid_port.Eval(context).tolist()[0] > 0.5  # (a Python bool)
         # discrete_state starts as a copy of the context's discrete state (Drake fills it
@@ -359,3 +416,19 @@ class WaypointController(LeafSystem):
         if reached > 0.5:
             return EventStatus.ReachedTermination(self, "goal reached")
         return None
+
+
+class _CompiledRoute:
+    """The route for the C tick (a capsule of C arrays), kept as is when Drake copies the
+    cache value that holds it (it never changes; a capsule cannot be copied)."""
+
+    __slots__ = ("route",)
+
+    def __init__(self, route):
+        self.route = route
+
+    def __copy__(self):
+        return self
+
+    def __deepcopy__(self, memo):
+        return self
