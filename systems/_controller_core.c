@@ -380,22 +380,24 @@ static int get_doubles(PyObject *o, Py_buffer *view, Py_ssize_t n, int writable)
     return 1;
 }
 
-/* step(params, route, memory, measured, valid) -> None, or (thrusts, status_changed, reached).
+/* step(params, route, memory, measured, valid, thrusts) -> None or flags.
  *
- * memory: the controller's memory group (12 float64, written in place when handled);
- * measured: the measured pose (3 float64); valid: the measurement_valid input (1 float64).
- * None: not handled (memory untouched), run the Python code.
+ * memory: the controller's memory group (12 float64) and thrusts its jet thrusts group (4
+ * float64), both written in place when handled; measured: the measured pose (3 float64);
+ * valid: the measurement_valid input (1 float64). None: not handled (nothing written), run
+ * the Python code. Flags: 1 when the status (index, reached) changed, plus 2 when the goal
+ * is reached.
  */
 static PyObject *step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
-    if (nargs != 5) {
-        PyErr_SetString(PyExc_TypeError, "step(params, route, memory, measured, valid)");
+    if (nargs != 6) {
+        PyErr_SetString(PyExc_TypeError, "step(params, route, memory, measured, valid, thrusts)");
         return NULL;
     }
     const Params *p = PyCapsule_GetPointer(args[0], "amphisphere.params");
     if (p == NULL) return NULL;
     const Route *rt = PyCapsule_GetPointer(args[1], "amphisphere.route");
     if (rt == NULL) return NULL;
-    Py_buffer mb, sb, vb;
+    Py_buffer mb, sb, vb, tb;
     if (!get_doubles(args[2], &mb, 12, 1)) return NULL;
     if (!get_doubles(args[3], &sb, 3, 0)) {
         PyBuffer_Release(&mb);
@@ -404,6 +406,12 @@ static PyObject *step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     if (!get_doubles(args[4], &vb, 1, 0)) {
         PyBuffer_Release(&mb);
         PyBuffer_Release(&sb);
+        return NULL;
+    }
+    if (!get_doubles(args[5], &tb, 4, 1)) {
+        PyBuffer_Release(&mb);
+        PyBuffer_Release(&sb);
+        PyBuffer_Release(&vb);
         return NULL;
     }
     double *memory = (double *)mb.buf;
@@ -415,7 +423,7 @@ static PyObject *step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     double x = memory[0], y = memory[1], psi = memory[2], vx = memory[3], vy = memory[4],
            r = memory[5], started = memory[6], lost = memory[7], index0 = memory[8],
            reached0 = memory[9], count0 = memory[10], dwell0 = memory[11];
-    PyObject *result = NULL;
+    PyObject *result;
     for (int i = 0; i < 12; i++)
         if (!isfinite(memory[i])) goto not_handled;
     if (!(isfinite(mx) && isfinite(my) && isfinite(mpsi) && isfinite(valid_value)))
@@ -576,20 +584,20 @@ static PyObject *step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     memory[9] = reached;
     memory[10] = 0.0;  /* float(int(count)), count 0 */
     memory[11] = dwell0;
-    {
-        const int changed = (double)index != index0 || reached != reached0;
-        result = Py_BuildValue("((dddd)OO)", thrusts[0], thrusts[1], thrusts[2], thrusts[3],
-                               changed ? Py_True : Py_False,
-                               reached > 0.5 ? Py_True : Py_False);
-    }
+    memcpy(tb.buf, thrusts, sizeof(thrusts));
+    result = PyLong_FromLong(((double)index != index0 || reached != reached0)
+                             + 2 * (reached > 0.5));
     PyBuffer_Release(&mb);
+    PyBuffer_Release(&tb);
     return result;
 not_handled:
     PyBuffer_Release(&mb);
+    PyBuffer_Release(&tb);
     if (PyErr_Occurred()) return NULL;
     Py_RETURN_NONE;
 error:
     PyBuffer_Release(&mb);
+    PyBuffer_Release(&tb);
     return NULL;
 }
 
@@ -599,7 +607,7 @@ static PyMethodDef methods[] = {
     {"make_route", (PyCFunction)(void (*)(void))make_route, METH_FASTCALL,
      "make_route(path, geometries, cosines) -> the route for step()."},
     {"step", (PyCFunction)(void (*)(void))step, METH_FASTCALL,
-     "step(params, route, memory, measured, valid) -> None or (thrusts, changed, reached)."},
+     "step(params, route, memory, measured, valid, thrusts) -> None or flags."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -270,15 +270,14 @@ class WaypointController(LeafSystem):
         path, targets, geometries, cosines, compiled = self._route_cache.Eval(context)
         if compiled is not None:  # the common tick in C (None: not handled, memory untouched)
             memory_view = discrete_state.get_mutable_value(self._memory_index)
-            fast = _controller_core.step(core, compiled.route, memory_view,
-                                         self._pose_port.Eval(context),
-                                         self._valid_port.Eval(context))
-            if fast is not None:
-                thrusts, status_changed, reached = fast
-                if status_changed:
+            flags = _controller_core.step(core, compiled.route, memory_view,
+                                          self._pose_port.Eval(context),
+                                          self._valid_port.Eval(context),
+                                          discrete_state.get_mutable_value(self._thrust_index))
+            if flags is not None:  # 1: the status changed; 2: the goal is reached
+                if flags & 1:
                     discrete_state.get_mutable_value(self._status_index)[:] = memory_view[8:10]
-                discrete_state.get_mutable_value(self._thrust_index)[:] = thrusts
-                if reached:
+                if flags & 2:
                     return EventStatus.ReachedTermination(self, "goal reached")
                 return None
         measured = self._pose_port.Eval(context).tolist()
