@@ -7,6 +7,8 @@ the new discrete state bit for bit (and the exception, where the Python code rai
 """
 
 import math
+import shutil
+import sysconfig
 from pathlib import Path
 
 import numpy as np
@@ -23,12 +25,15 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_the_extension_is_built():
-    # pip install -e . builds it (the extension is optional: without a C compiler the
-    # install goes on and every tick runs in Python, about 20 % slower). CI has a
-    # compiler, so a missing extension there is a build defect.
+    # pip install -e . builds it. It is optional: without a C compiler the install goes on
+    # and every tick runs in Python (the same results, slower). With a compiler on this
+    # machine (CI has one), a missing extension is a build defect.
+    compiler = (sysconfig.get_config_var("CC") or "cc").split()[0]
+    if wc._controller_core is None and shutil.which(compiler) is None:
+        pytest.skip(f"no C compiler ({compiler!r}): the controller runs in Python only")
     assert wc._controller_core is not None, (
-        "systems._controller_core is not built: reinstall with a C compiler "
-        "(pip install -e .)")
+        "systems._controller_core is not built although a C compiler is here: reinstall "
+        "(pip install -e .) and read its build output")
 
 
 pytestmark_core = pytest.mark.skipif(wc._controller_core is None,
