@@ -53,6 +53,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 import yaml
 
+from diagrams.fork_server import PRELOAD as _PRELOAD
 from diagrams.scenario import ScenarioError, load_scenario, resolve_map, validate
 from planning.io import atomic_write_json, load_yaml, read_text
 from planning.maps import to_dict
@@ -468,21 +469,16 @@ def _load_run_scenario(base: Path, overrides: dict[str, Any], seed: int):
     return validate(scenario), cached[1], key
 
 
-#: What a local pool's fork server imports once, before it forks the workers: the
-#: parent's main module (as Python's forkserver does by default), the sweep runner and
-#: the simulation with its Drake bindings (about 0.5 s a process otherwise). Python 3.11's
-#: fork server never imports ``__main__`` (CPython gh-126631, fixed in 3.13.8): each
-#: worker imports the main module itself, with the parent's sys.path and argv, as a
-#: spawned worker does.
-_PRELOAD = ["__main__", "diagrams.ablation", "diagrams.simulation"]
 
 
 def local_executor(workers: int) -> concurrent.futures.ProcessPoolExecutor:
     """A process pool with workers that die with this process.
 
     Where the platform has it (Linux, macOS), the workers are forked from Python's
-    ``forkserver``: one server process per Python process, started by its first pool,
-    imports :data:`_PRELOAD` once, and every worker of every later pool is a fork of it.
+    ``forkserver``: one server process per Python process, started by its first pool (or
+    earlier, by :func:`diagrams.fork_server.start_fork_server`), imports
+    :data:`diagrams.fork_server.PRELOAD` once, and every worker of every later pool is a
+    fork of it.
     (Forking is safe there, unlike forking this process: the server has only imported
     modules, built no Drake system and started no Python thread; numpy's OpenBLAS
     stops its own threads before a fork, in its fork handler, and starts them again

@@ -43,6 +43,10 @@ def main(argv=None) -> int:
                         help="continue DIR/runs.jsonl of the same sweep")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
+    if args.scheduler is None:  # local workers: their fork server imports while we do
+        from diagrams.fork_server import start_fork_server
+
+        start_fork_server()
 
     from diagrams.ablation import (
         ALL_RUNS,

@@ -7,10 +7,12 @@ Targets: 100 runs in at most 15 s with 2 workers, and a speed-up from 1 to
 with ``planner.aco.batched``. Writes DIR/bench_ablation.json and prints a table:
 per run (medians) the wall time, planning, simulation (inside AdvanceTo), the rest
 (scenario, diagram, summary) and the worker's CPU time; and the overhead of the
-sweep (its wall time beyond the runs' own: pool start-up, listing the runs). The
-2-worker sweep runs first, in a fresh process, so its overhead includes starting the
-sweep's fork server (see ``diagrams.ablation.local_executor``); the 1-worker sweep's pool
-forks from that server at once. The
+sweep (its wall time beyond the runs' own: pool start-up, listing the runs). As
+``scripts/ablate.py`` does, the sweep's fork server is started first thing
+(``diagrams.fork_server.start_fork_server``): it imports the simulation while this
+process imports it too (in ablate.py that is all the parent does before its sweep; here
+the floor probe runs then as well). The 2-worker sweep runs first, its pool the process's
+first; the 1-worker sweep's pool forks from the same server. The
 machine is shared: the wall times move with its load, the CPU times much less, and
 the machine's own speed drifts (we saw the same code 40 % slower an hour later), so
 the report also gives the real-time factor of the C++ floor probe
@@ -26,9 +28,6 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.ablation import load_sweep, local_executor, run_sweep
-from diagrams.benchmarking import run_floor_probe
-from diagrams.scenario import load_scenario
 from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json
 
@@ -46,6 +45,13 @@ def main(argv=None) -> int:
     parser.add_argument("--batched-ants", action="store_true",
                         help="plan with batched ants (planner.aco.batched: true)")
     args = parser.parse_args(argv)
+    from diagrams.fork_server import start_fork_server
+
+    start_fork_server()  # as ablate.py: it imports the simulation while we do
+
+    from diagrams.ablation import load_sweep, local_executor, run_sweep
+    from diagrams.scenario import load_scenario
+
     if args.quick:
         args.runs = 10
     out = Path(args.out)
@@ -59,10 +65,8 @@ def main(argv=None) -> int:
     floor_scenario, _ = load_scenario(ROOT / "scenarios" / "paper-textbook-water.yaml")
     floor = [floor_rtf(floor_scenario)]
     times, split = {}, {}
-    # 2 workers first: its pool is the process's first, so it pays for starting the fork
-    # server (one import of the simulation, ~0.5 s), as `ablate.py --workers 2` does. The
-    # 1-worker pool after it forks from the running server (a few ms), so the speed-up
-    # 1 -> 2 workers is measured conservatively.
+    # 2 workers first: its pool is the process's first (the fork server started above, as
+    # in ablate.py). The 1-worker pool after it forks from the same server.
     for workers in (2, 1):
         folder = out / f"workers-{workers}"
         log = folder / "runs.jsonl"
@@ -129,6 +133,8 @@ def main(argv=None) -> int:
 
 def floor_rtf(scenario, repeats: int = 5, sim_time: float = 20.0) -> float:
     """Median real-time factor of the C++ floor probe: the machine's speed at the moment."""
+    from diagrams.benchmarking import run_floor_probe
+
     return float(np.median([run_floor_probe(scenario, sim_time)["real_time_factor"]
                             for _ in range(repeats)]))
 

@@ -71,7 +71,11 @@ def test_a_signal_while_the_fork_server_imports_stops_the_sweep(tmp_path, how):
     assert process.returncode == 130, err
     assert elapsed < 3.0, elapsed
     (line,) = err.strip().splitlines()
-    assert "interrupted: 0 finished runs kept" in line and "--resume" in line
+    # ablate.py starts the fork server first thing (diagrams.fork_server), so the signal
+    # may land while it is still importing the simulation itself, before the sweep: then
+    # nothing has started and the line says so; once the sweep runs, it says what was kept.
+    assert line in ("interrupted", "interrupted (SIGTERM)") or (
+        "interrupted: 0 finished runs kept" in line and "--resume" in line), line
     assert not alive, alive
 
 

@@ -1,0 +1,52 @@
+"""The fork server of the local sweep workers, started early (light: imports no Drake).
+
+A local sweep's workers are forked from Python's ``forkserver``, which imports
+:data:`PRELOAD` once (about 0.5 s here) before it forks the first worker
+(:func:`diagrams.ablation.local_executor`). :func:`start_fork_server` starts that server
+now, in the background, so that its imports run while the caller does its own (a script
+that then imports the simulation itself spends the same 0.5 s side by side, on the other
+core): ``scripts/ablate.py`` and ``scripts/bench_ablation.py`` call it first thing. Without
+it the first pool starts the server and waits for its imports.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import signal
+
+#: What a local pool's fork server imports once, before it forks the workers: the
+#: parent's main module (as Python's forkserver does by default), the sweep runner and
+#: the simulation with its Drake bindings (about 0.5 s a process otherwise). Python 3.11's
+#: fork server never imports ``__main__`` (CPython gh-126631, fixed in 3.13.8): each
+#: worker imports the main module itself, with the parent's sys.path and argv, as a
+#: spawned worker does.
+PRELOAD = ["__main__", "diagrams.ablation", "diagrams.simulation"]
+
+
+def start_fork_server() -> bool:
+    """Start this process's fork server now (its imports run in the background); False
+    where the platform has none (Windows: the workers are spawned).
+
+    SIGINT is blocked while the server starts, so it inherits it blocked, as from
+    :func:`diagrams.ablation.local_executor`'s pools: a Ctrl-C to the process group during
+    its imports stops this process (one line, exit 130) but not the server, which is
+    ignoring SIGINT by the time the blocked signal could land; it exits when this process
+    does.
+    """
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return False
+    from multiprocessing import forkserver, resource_tracker
+
+    multiprocessing.get_context("forkserver").set_forkserver_preload(PRELOAD)
+    # The resource tracker first: starting it unblocks SIGINT (multiprocessing blocks and
+    # then unblocks it around the tracker's start), which would let the server start
+    # without it blocked.
+    resource_tracker.ensure_running()
+    blocks = hasattr(signal, "pthread_sigmask")
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if blocks else None
+    try:
+        forkserver.ensure_running()
+    finally:
+        if blocks:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending Ctrl-C lands here
+    return True
