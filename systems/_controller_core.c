@@ -161,16 +161,18 @@ static PyObject *make_route(PyObject *self, PyObject *const *args, Py_ssize_t na
         PyErr_NoMemory();
         goto fail;
     }
+    PyObject *capsule = PyCapsule_New(r, "amphisphere.route", route_free);  /* frees r */
+    if (capsule == NULL) {
+        PyMem_Free(r);
+        goto fail;
+    }
     Py_ssize_t m = n > 0 ? n : 1;
     r->n = n;
     r->x = PyMem_Calloc(7 * m, sizeof(double));
     r->cos_none = PyMem_Calloc(m, 1);
     if (r->x == NULL || r->cos_none == NULL) {
-        PyMem_Free(r->x);
-        PyMem_Free(r->cos_none);
-        PyMem_Free(r);
         PyErr_NoMemory();
-        goto fail;
+        goto fail_capsule;
     }
     r->y = r->x + m;
     r->gc = r->x + 2 * m;
@@ -178,13 +180,6 @@ static PyObject *make_route(PyObject *self, PyObject *const *args, Py_ssize_t na
     r->glen = r->x + 4 * m;
     r->galpha = r->x + 5 * m;
     r->cosv = r->x + 6 * m;
-    PyObject *capsule = PyCapsule_New(r, "amphisphere.route", route_free);
-    if (capsule == NULL) {
-        PyMem_Free(r->x);
-        PyMem_Free(r->cos_none);
-        PyMem_Free(r);
-        goto fail;
-    }
     for (Py_ssize_t k = 0; k < n; k++) {
         PyObject *pt = PySequence_Fast_GET_ITEM(path, k);
         if (!PyTuple_Check(pt) || PyTuple_GET_SIZE(pt) != 2
