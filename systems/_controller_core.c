@@ -138,6 +138,18 @@ static int as_double(PyObject *o, double *out) {
     return !(*out == -1.0 && PyErr_Occurred());
 }
 
+/* The floats of a tuple of ``size`` into ``out``; 0 with an exception set otherwise. */
+static int read_tuple(PyObject *t, Py_ssize_t size, double *const out[], const char *what) {
+    if (!PyTuple_Check(t) || PyTuple_GET_SIZE(t) != size) {
+        PyErr_Format(PyExc_ValueError, "make_route: %s: expected tuples of %zd floats", what,
+                     size);
+        return 0;
+    }
+    for (Py_ssize_t i = 0; i < size; i++)
+        if (!as_double(PyTuple_GET_ITEM(t, i), out[i])) return 0;
+    return 1;
+}
+
 /* make_route(path, geometries, cosines): the route cache's lists (float pairs, None or
  * (cos, sin, length, alpha), None or cosine). */
 static PyObject *make_route(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
@@ -181,26 +193,12 @@ static PyObject *make_route(PyObject *self, PyObject *const *args, Py_ssize_t na
     r->galpha = r->x + 5 * m;
     r->cosv = r->x + 6 * m;
     for (Py_ssize_t k = 0; k < n; k++) {
-        PyObject *pt = PySequence_Fast_GET_ITEM(path, k);
-        if (!PyTuple_Check(pt) || PyTuple_GET_SIZE(pt) != 2
-                || !as_double(PyTuple_GET_ITEM(pt, 0), &r->x[k])
-                || !as_double(PyTuple_GET_ITEM(pt, 1), &r->y[k])) {
-            if (!PyErr_Occurred())
-                PyErr_SetString(PyExc_ValueError, "make_route: path: expected (x, y) tuples");
+        double *point[2] = {&r->x[k], &r->y[k]};
+        double *geometry[4] = {&r->gc[k], &r->gs[k], &r->glen[k], &r->galpha[k]};
+        if (!read_tuple(PySequence_Fast_GET_ITEM(path, k), 2, point, "path")
+                || (k > 0 && !read_tuple(PySequence_Fast_GET_ITEM(geo, k), 4, geometry,
+                                         "geometries")))
             goto fail_capsule;
-        }
-        PyObject *g = PySequence_Fast_GET_ITEM(geo, k);
-        if (k > 0) {
-            if (!PyTuple_Check(g) || PyTuple_GET_SIZE(g) != 4
-                    || !as_double(PyTuple_GET_ITEM(g, 0), &r->gc[k])
-                    || !as_double(PyTuple_GET_ITEM(g, 1), &r->gs[k])
-                    || !as_double(PyTuple_GET_ITEM(g, 2), &r->glen[k])
-                    || !as_double(PyTuple_GET_ITEM(g, 3), &r->galpha[k])) {
-                if (!PyErr_Occurred())
-                    PyErr_SetString(PyExc_ValueError, "make_route: geometries: expected 4-tuples");
-                goto fail_capsule;
-            }
-        }
         PyObject *c = PySequence_Fast_GET_ITEM(cos, k);
         if (c == Py_None) {
             r->cos_none[k] = 1;
