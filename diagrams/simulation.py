@@ -549,11 +549,14 @@ def _terrain_summary(t: np.ndarray, mode: np.ndarray, plant, plant_context,
 def tracking_gaps(valid: np.ndarray, period: float) -> tuple[float, float]:
     """(longest run of log samples without a valid measurement, the run at the end of the
     log), each as a duration: samples x the log period [s]."""
-    longest = run = 0
-    for ok in valid:
-        run = 0 if ok else run + 1
-        longest = max(longest, run)
-    return longest * period, run * period
+    lost = ~np.asarray(valid, dtype=bool).reshape(-1)
+    if not lost.any():
+        return 0 * period, 0 * period
+    # The runs of lost samples: from each rise of `lost` to its next fall (one pass in
+    # numpy: a run's 2,000 samples took 1.4 ms in a Python loop, issue 13).
+    edges = np.diff(np.concatenate([[0], lost.view(np.int8), [0]]))
+    runs = np.flatnonzero(edges == -1) - np.flatnonzero(edges == 1)
+    return int(runs.max()) * period, (int(runs[-1]) if lost[-1] else 0) * period
 
 
 def summary_line(summary: dict[str, Any]) -> str:

@@ -1,5 +1,6 @@
 """Lost tracking (issue 8): an occlusion over the goal must not send the robot out of the field."""
 
+import itertools
 import warnings
 
 import numpy as np
@@ -53,3 +54,23 @@ def test_current_on_land_warns_once():
         MakeSimulationDiagram(scenario, base)
     messages = [str(w.message) for w in caught if "ignores the water current" in str(w.message)]
     assert len(messages) == 1
+
+
+def test_tracking_gaps_equal_the_loop_they_replaced():
+    # Issue 13: the runs in numpy; the Python loop before them is the reference, on every
+    # pattern of up to 8 samples and on long random ones.
+    def loop(valid, period):
+        longest = run = 0
+        for ok in valid:
+            run = 0 if ok else run + 1
+            longest = max(longest, run)
+        return longest * period, run * period
+
+    for length in range(9):
+        for bits in itertools.product([False, True], repeat=length):
+            for period in (0.02, 1 / 60, 7.0):
+                assert tracking_gaps(np.array(bits, bool), period) == loop(bits, period), bits
+    rng = np.random.default_rng(13)
+    for _ in range(200):
+        valid = rng.random(int(rng.integers(1, 3000))) < rng.random()
+        assert tracking_gaps(valid, 0.02) == loop(valid, 0.02)
