@@ -10,8 +10,8 @@
  *
  * - Python's float % is fmod with the sign fixed to the divisor's (CPython's float_rem);
  * - math.atan2 is libm's atan2 for finite arguments, with CPython's rule for y == 0;
- * - math.sin, math.cos, math.sqrt and x ** 2.0 are libm's sin, cos, sqrt and pow, which
- *   the interpreter calls too;
+ * - math.sin, math.cos, math.sqrt and x ** 2 are libm's sin, cos, sqrt and pow, which
+ *   the interpreter calls too (pow with a volatile exponent: not folded into x * x);
  * - math.hypot is CPython's own algorithm (not libm's hypot): it is called through the
  *   interpreter.
  *
@@ -29,6 +29,10 @@
 #include <string.h>
 
 static const double PI = 3.14159265358979323846;  /* math.pi */
+/* The exponent of x ** 2: Python's float power calls libm's pow(x, 2.0), which is not
+ * always the correctly rounded x * x (glibc's pow is within 0.52 ulp), and compilers fold
+ * pow(x, 2.0) into x * x; read from a volatile, it stays a call of pow. */
+static volatile double TWO = 2.0;
 static PyObject *py_hypot = NULL;                /* math.hypot */
 
 /* make_params' values, in this order: 23 scalars, B^+ (4 rows of 3), the null direction (4). */
@@ -529,7 +533,7 @@ static PyObject *step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
                 const double braking = sqrt(2.0 * deceleration
                                             * (0.0 > stop_distance ? 0.0 : stop_distance));
                 const double passing = cruise < corner ? cruise : corner;
-                const double cornering = sqrt(pow(passing, 2.0) + 2.0 * deceleration
+                const double cornering = sqrt(pow(passing, TWO) + 2.0 * deceleration
                                               * (0.0 > aim_distance ? 0.0 : aim_distance));
                 const double fastest = braking < cruise ? braking : cruise;
                 u_d = cornering < fastest ? cornering : fastest;
