@@ -143,7 +143,9 @@ class WaypointController(LeafSystem):
         # The C tick's parameters (water, land), or None: every tick in Python.
         self._core = self._core_land = None
         allocation = self._allocator.straight_line_constants()
-        if compiled and _controller_core is not None and allocation is not None:
+        if compiled and _controller_core is not None and allocation is not None \
+                and _doubles_suffice(self._p) and (self._p_land is None
+                                                   or _doubles_suffice(self._p_land)):
             self._core = self._core_parameters(self._p, allocation)
             if self._p_land is not None:
                 self._core_land = self._core_parameters(self._p_land, allocation)
@@ -415,6 +417,15 @@ class WaypointController(LeafSystem):
         if reached > 0.5:
             return EventStatus.ReachedTermination(self, "goal reached")
         return None
+
+
+def _doubles_suffice(p: ControllerParameters) -> bool:
+    """True when the C tick, which holds every parameter as a double, gives the Python
+    code's results: each one a float, or an int of at most 2**26 (exact as a double, and
+    so is its square). Python compares a larger int with a float exactly (2.0**60 <
+    2**60 + 1) and squares an int exactly, the C tick would use its rounded double."""
+    return all(isinstance(v, float) or abs(v) <= 2**26
+               for v in (getattr(p, f.name) for f in dataclasses.fields(p)))
 
 
 class _CompiledRoute:

@@ -55,3 +55,23 @@ def test_corner_speed_squares_as_python_s_power(spy):
             assert spy.handled == handled + 1  # the C tick handled it
             cases += 1
     assert differ >= 1, "no case where pow(x, 2) and x * x differ: the test cannot fail"
+
+
+@pytest.mark.parametrize("field, value", [("force_deadband", 2**60 + 1),
+                                          ("max_dead_reckoning", 2**53 + 3)])
+def test_int_parameters_are_compared_as_python_compares_them(spy, field, value):
+    # ControllerParameters takes ints. Python compares an int with a float exactly
+    # (2.0**60 < 2**60 + 1), the C tick compared their doubles (2**60 + 1 rounds to 2**60).
+    # Deadband: the force is exactly 2**60 N (velocity error 2**60 m/s with K_V = 1), below
+    # the deadband for Python (the heading is held) but not for the C tick. Dead
+    # reckoning: 2**53 + 4 s without a sample is past the limit 2**53 + 3 (a hold) for
+    # Python, not for the C tick (2**53 + 3 rounds to 2**53 + 4).
+    assert float(value) != value  # the int has no exact double
+    params = ControllerParameters(**{field: value, "velocity_kp": 1.0})
+    waypoints = [[0.0, 0.0], [1.0, 0.0]]
+    if field == "force_deadband":
+        memory = [0.0, 0.0, 1.0, -2.0**60, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, -1.0]
+    else:
+        memory = [0.2, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 2.0**53 + 4, 1.0, 0.0, 0.0, -1.0]
+    args = (params, JetParameters(), waypoints, memory, [0.0, 0.0, 0.0], 0.0)
+    assert one_tick(*args) == one_tick(*args, compiled=False)
