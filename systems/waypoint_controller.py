@@ -142,6 +142,9 @@ class WaypointController(LeafSystem):
         self._drag = surge_drag_function(sphere)  # drag [N] at a speed [m/s]
         # The C tick's parameters (water, land), or None: every tick in Python.
         self._core = self._core_land = None
+        # The jets' T_max the C tick holds (the Python code and the plants read
+        # jets.max_thrust each tick: where it has changed since, the Python code runs).
+        self._core_max_thrust = jets.max_thrust
         allocation = self._allocator.straight_line_constants()
         if compiled and _controller_core is not None and allocation is not None \
                 and _doubles_suffice(self._p) and (self._p_land is None
@@ -270,7 +273,8 @@ class WaypointController(LeafSystem):
             core = self._core_land if on_land else self._core
             coasting = not on_land
         path, targets, geometries, cosines, compiled = self._route_cache.Eval(context)
-        if compiled is not None:  # the common tick in C (None: not handled, memory untouched)
+        if compiled is not None and self._jets.max_thrust == self._core_max_thrust:
+            # the common tick in C (None: not handled, memory untouched)
             memory_view = discrete_state.get_mutable_value(self._memory_index)
             flags = _controller_core.step(core, compiled.route, memory_view,
                                           self._pose_port.Eval(context),

@@ -75,3 +75,31 @@ def test_int_parameters_are_compared_as_python_compares_them(spy, field, value):
         memory = [0.2, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 2.0**53 + 4, 1.0, 0.0, 0.0, -1.0]
     args = (params, JetParameters(), waypoints, memory, [0.0, 0.0, 0.0], 0.0)
     assert one_tick(*args) == one_tick(*args, compiled=False)
+
+
+def test_jets_changed_after_construction_are_used_as_the_python_code_uses_them(spy):
+    # The controller (and the plants) read jets.max_thrust each tick; the C tick held the
+    # value it had when the controller was built. A sweep that edits the shared
+    # JetParameters between runs got the old thrust limit in C, the new one in Python.
+    from pydrake.common.value import Value
+
+    from systems.hydrodynamics import SphereParameters
+    from systems.waypoint_controller import WaypointController
+
+    results = []
+    for compiled in (True, False):
+        jets = JetParameters()
+        controller = WaypointController(ControllerParameters(), SphereParameters(), jets,
+                                        compiled=compiled)
+        jets.max_thrust = 0.125  # after construction
+        context = controller.CreateDefaultContext()
+        controller.get_waypoints_input_port().FixValue(
+            context, Value(np.array([[0.0, 0.0], [1.0, 0.0]])))
+        controller.get_measured_pose_input_port().FixValue(context, [0.0, 0.5, 0.0])
+        controller.get_measurement_valid_input_port().FixValue(context, [1.0])
+        context.get_mutable_discrete_state(0).SetFromVector(
+            [0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, -1.0])
+        thrusts = controller.EvalUniquePeriodicDiscreteUpdate(context).get_value(2)
+        results.append(np.asarray(thrusts).tobytes())
+        assert max(thrusts) <= 0.125  # the new limit (saturated: 0.5 m off track)
+    assert results[0] == results[1]
