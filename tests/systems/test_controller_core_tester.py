@@ -6,6 +6,7 @@ that showed it. As in tests/systems/test_controller_core.py, the Python code
 (``compiled=False``) is the reference.
 """
 
+import itertools
 import math
 
 import numpy as np
@@ -103,3 +104,85 @@ def test_jets_changed_after_construction_are_used_as_the_python_code_uses_them(s
         results.append(np.asarray(thrusts).tobytes())
         assert max(thrusts) <= 0.125  # the new limit (saturated: 0.5 m off track)
     assert results[0] == results[1]
+
+
+def _pair(params, jets, waypoints):
+    """Two controllers (Python, C) with their contexts, the waypoints fixed."""
+    from pydrake.common.value import Value
+
+    from systems.hydrodynamics import SphereParameters
+    from systems.waypoint_controller import WaypointController
+
+    pair = []
+    for compiled in (False, True):
+        controller = WaypointController(params, SphereParameters(), jets, compiled=compiled)
+        context = controller.CreateDefaultContext()
+        controller.get_waypoints_input_port().FixValue(context, Value(np.asarray(waypoints,
+                                                                                  float)))
+        pair.append((controller, context))
+    return pair
+
+
+def _tick(pair, memory, measured, valid):
+    out = []
+    for controller, context in pair:
+        controller.get_measured_pose_input_port().FixValue(context, list(measured))
+        controller.get_measurement_valid_input_port().FixValue(context, [valid])
+        context.get_mutable_discrete_state(0).SetFromVector(np.asarray(memory, float))
+        try:
+            values = controller.EvalUniquePeriodicDiscreteUpdate(context)
+            out.append([np.asarray(values.get_value(i)).tobytes()
+                        for i in range(values.num_groups())])
+        except Exception as e:  # noqa: BLE001 (the same failure is the expected result)
+            out.append(type(e))
+    return out
+
+
+def test_exact_boundaries_give_the_same_bits(spy):
+    # Each threshold of the tick met exactly (binary fractions, so that the distances and
+    # speeds are exact): the distance to the goal at goal_tolerance, the speed at
+    # stop_speed, the force at the deadband, the time without a sample at
+    # max_dead_reckoning, valid at 0.5; headings at +-pi and multiples of 2 pi, signed
+    # zeros everywhere, indices fractional, negative and far out of range; repeated,
+    # zero-length and reversing segments; forces and moments that saturate the jets.
+    pi = math.pi
+    params = ControllerParameters(goal_tolerance=2.0**-7, stop_speed=2.0**-6,
+                                  force_deadband=2.0**-5, velocity_kp=8.0,
+                                  max_dead_reckoning=0.5, period=2.0**-6)
+    dt = params.period
+    paths = [[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [1.0, 1.0]],  # repeated goal
+             [[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]],  # reversal
+             [[-0.0, -0.0], [-0.0, -0.0], [1.0, -0.0]],  # zero-length first segment
+             [[0.0, 0.0], [1.0, 0.0]]]
+    compared = 0
+    for waypoints in paths:
+        pair = _pair(params, JetParameters(), waypoints)
+        gx, gy = waypoints[-1]
+        n = len(waypoints)
+        positions = [(gx - 2.0**-7, gy), (gx, gy - 2.0**-7), (gx - 2.0**-8, gy), (gx, gy),
+                     (-0.0, -0.0), (0.5, 0.0), (0.5, -0.0), (0.5, 0.25), (1.0, 0.0)]
+        velocities = [(2.0**-6, 0.0), (0.0, -2.0**-6), (2.0**-8, -0.0), (-0.0, -0.0),
+                      (-2.0**-8, 0.0), (0.5, 0.5), (-3.0, 2.0)]
+        headings = [pi, -pi, 2 * pi, -2 * pi, -0.0, math.nextafter(pi, 0.0),
+                    math.nextafter(-pi, 0.0), 3 * pi]
+        indices = [1.0, 1.9999999, -3.0, -0.0, 0.9999999, 2.5, 1e14, -1e14, n - 1.0, n + 5.0]
+        losts = [0.0, -0.0, params.max_dead_reckoning, params.max_dead_reckoning - dt, dt]
+        cases = []
+        for (x, y), (vx, vy) in itertools.product(positions, velocities):
+            cases.append((x, y, 0.0, vx, vy, 0.0, 0.0, 1.0))
+        for psi, r in itertools.product(headings, [0.0, -0.0, 40.0, -40.0]):
+            cases.append((0.5, 0.25, psi, 0.05, 0.0, r, 0.0, 1.0))
+        for index, lost, valid in itertools.product(indices, losts, [1.0, 0.5, 0.0]):
+            cases.append((0.5, 0.0, 0.0, 2.0**-6, 0.0, 0.0, lost, valid, index))
+        for x, y, psi, vx, vy, r, lost, valid, *index in cases:
+            index = index[0] if index else 1.0
+            # (x, y) is where the estimate predicts the robot (exactly: binary fractions),
+            # and measured there too (a zero residual: the speed stays exact)
+            memory = [x - dt * vx, y - dt * vy, psi, vx, vy, r, 1.0, lost, index, -0.0, -0.0,
+                      -1.0]
+            assert (memory[0] + dt * vx, memory[1] + dt * vy) == (x, y)
+            measured = [x, y, psi + dt * r]
+            python, compiled = _tick(pair, memory, measured, valid)
+            assert compiled == python, (waypoints, memory, valid)
+            compared += 1
+    assert spy.handled > 0.5 * compared, (spy.handled, compared)
