@@ -7,6 +7,7 @@ the new discrete state bit for bit (and the exception, where the Python code rai
 """
 
 import math
+import os
 import shutil
 import sysconfig
 from pathlib import Path
@@ -24,11 +25,16 @@ from systems.waypoint_controller import WaypointController
 ROOT = Path(__file__).resolve().parents[2]
 
 
+def c_compiler() -> str:
+    """The C compiler pip install uses: $CC when set (setuptools takes it), else Python's."""
+    return (os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc").split()[0]
+
+
 def test_the_extension_is_built():
     # pip install -e . builds it. It is optional: without a C compiler the install goes on
     # and every tick runs in Python (the same results, slower). With a compiler on this
     # machine (CI has one), a missing extension is a build defect.
-    compiler = (sysconfig.get_config_var("CC") or "cc").split()[0]
+    compiler = c_compiler()
     if wc._controller_core is None and shutil.which(compiler) is None:
         pytest.skip(f"no C compiler ({compiler!r}): the controller runs in Python only")
     assert wc._controller_core is not None, (

@@ -17,7 +17,7 @@ from systems.allocation import JetParameters
 from systems.guidance import ControllerParameters
 from tests.systems.test_controller_core import Spy, one_tick
 
-pytestmark = pytest.mark.skipif(wc._controller_core is None,
+needs_core = pytest.mark.skipif(wc._controller_core is None,
                                 reason="systems._controller_core is not built")
 
 
@@ -28,6 +28,7 @@ def spy(monkeypatch):
     return s
 
 
+@needs_core
 def test_corner_speed_squares_as_python_s_power(spy):
     # desired_speed squares the corner speed with `passing ** 2`: CPython's float power,
     # libm's pow(x, 2.0), which is not always the correctly rounded x * x (glibc's pow is
@@ -58,6 +59,7 @@ def test_corner_speed_squares_as_python_s_power(spy):
     assert differ >= 1, "no case where pow(x, 2) and x * x differ: the test cannot fail"
 
 
+@needs_core
 @pytest.mark.parametrize("field, value", [("force_deadband", 2**60 + 1),
                                           ("max_dead_reckoning", 2**53 + 3)])
 def test_int_parameters_are_compared_as_python_compares_them(spy, field, value):
@@ -78,6 +80,7 @@ def test_int_parameters_are_compared_as_python_compares_them(spy, field, value):
     assert one_tick(*args) == one_tick(*args, compiled=False)
 
 
+@needs_core
 def test_jets_changed_after_construction_are_used_as_the_python_code_uses_them(spy):
     # The controller (and the plants) read jets.max_thrust each tick; the C tick held the
     # value it had when the controller was built. A sweep that edits the shared
@@ -138,6 +141,7 @@ def _tick(pair, memory, measured, valid):
     return out
 
 
+@needs_core
 def test_exact_boundaries_give_the_same_bits(spy):
     # Each threshold of the tick met exactly (binary fractions, so that the distances and
     # speeds are exact): the distance to the goal at goal_tolerance, the speed at
@@ -186,3 +190,15 @@ def test_exact_boundaries_give_the_same_bits(spy):
             assert compiled == python, (waypoints, memory, valid)
             compared += 1
     assert spy.handled > 0.5 * compared, (spy.handled, compared)
+
+
+def test_the_compiler_looked_for_is_the_one_pip_install_uses(monkeypatch):
+    # setuptools compiles with $CC when it is set: `CC=/nonexistent/cc pip install -e .`
+    # installs without the extension, and test_the_extension_is_built then looked for
+    # Python's own compiler (gcc, found) and failed, saying a compiler is here.
+    from tests.systems.test_controller_core import c_compiler
+
+    monkeypatch.setenv("CC", "/nonexistent/cc -pthread")
+    assert c_compiler() == "/nonexistent/cc"
+    monkeypatch.delenv("CC")
+    assert c_compiler() != "/nonexistent/cc"
