@@ -8,6 +8,7 @@ that showed it. As in tests/systems/test_controller_core.py, the Python code
 
 import itertools
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -202,3 +203,26 @@ def test_the_compiler_looked_for_is_the_one_pip_install_uses(monkeypatch):
     assert c_compiler() == "/nonexistent/cc"
     monkeypatch.delenv("CC")
     assert c_compiler() != "/nonexistent/cc"
+
+
+ROOT = Path(__file__).resolve().parents[2]
+SOURCE = ROOT / "systems" / "_controller_core.c"
+
+
+@needs_core
+def test_the_built_extension_is_not_older_than_its_source():
+    # pip install -e . compiles the extension once, into systems/. A merge or pull that
+    # changes the C file left the old build in place: `make test` reinstalled only when
+    # pyproject.toml changed, and the tests then ran the old C code.
+    built = Path(wc._controller_core.__file__)
+    if built.parent != SOURCE.parent:
+        pytest.skip(f"the extension is not built in place ({built})")
+    assert built.stat().st_mtime >= SOURCE.stat().st_mtime, (
+        f"{built.name} is older than {SOURCE.name}: rebuild it (make venv, or "
+        f".venv/bin/python -m pip install -e .)")
+
+
+def test_make_rebuilds_the_extension_when_its_source_changes():
+    rule = next(line for line in (ROOT / "Makefile").read_text().splitlines()
+                if line.startswith("$(BIN)/.installed:"))
+    assert "systems/_controller_core.c" in rule.split(":", 1)[1].split()
