@@ -79,8 +79,8 @@ class WaypointController(LeafSystem):
     on hostile states and in closed loop). Every other tick, every input that is not
     finite and every floating-point exception runs the Python code, which stays the
     reference. Where the extension was not built (no C compiler at install) all ticks
-    run in Python: the same results, a run about 20 % slower. ``compiled=False`` forces
-    the Python code.
+    run in Python: the same results, a paper run about 17 % slower (0.21 s against
+    0.18 s). ``compiled=False`` forces the Python code.
 
     .. pydrake_system::
         name: WaypointController
