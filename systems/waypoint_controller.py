@@ -77,8 +77,9 @@ class WaypointController(LeafSystem):
     the arithmetic of this class's Python code operation for operation and gives the
     same floats (``tests/systems/test_controller_core.py`` compares both, bit for bit,
     on hostile states and in closed loop). Every other tick, every input that is not
-    finite and every floating-point exception runs the Python code, which stays the
-    reference. Where the extension was not built (no C compiler at install) all ticks
+    finite, every floating-point exception, an int parameter beyond 2**26 (which a
+    double does not hold as Python compares it) and a ``jets.max_thrust`` changed since
+    construction run the Python code, which stays the reference. Where the extension was not built (no C compiler at install) all ticks
     run in Python: the same results, a paper run about 17 % slower (0.21 s against
     0.18 s). ``compiled=False`` forces the Python code.
 
