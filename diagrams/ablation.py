@@ -30,7 +30,6 @@ run that kills its worker twice is recorded as failed with that error.
 """
 
 import concurrent.futures
-import contextlib
 import copy
 import ctypes
 import dataclasses
@@ -54,6 +53,7 @@ import numpy as np
 import yaml
 
 from diagrams.fork_server import PRELOAD as _PRELOAD
+from diagrams.fork_server import signals_held as _signals_held
 from diagrams.scenario import ScenarioError, load_scenario, resolve_map, validate
 from planning.io import atomic_write_json, load_yaml, read_text
 from planning.maps import to_dict
@@ -727,37 +727,6 @@ def _submit(executor, runs, marker_dir):
     """Submit every run (local workers are started with Ctrl-C held back, as they would be)."""
     with _signals_held():
         return {executor.submit(run_one, r, marker_dir): r for r in runs}
-
-
-@contextlib.contextmanager
-def _signals_held():
-    """Ctrl-C and SIGTERM held back inside, where a pool starts its processes, and taken on
-    the way out: this process is never interrupted with a worker half started. (The first
-    start of a fork server waits for its imports, 0.5 s or more: a Ctrl-C ignored there was
-    lost, and a SIGTERM there left a worker forked after this process had exited.) SIGINT
-    is blocked too, so the processes started here (spawned workers, or the fork server and
-    so its forks) inherit it blocked: a Ctrl-C to the process group does not reach them
-    before they ignore it (see :func:`_init_worker`)."""
-    caught: list[int] = []
-    handlers = {}
-    if threading.current_thread() is threading.main_thread():
-        handlers = {s: h for s in (signal.SIGINT, signal.SIGTERM)
-                    if (h := signal.getsignal(s)) is not None}
-        for s in handlers:
-            signal.signal(s, lambda signum, frame: caught.append(signum))
-    blocks = hasattr(signal, "pthread_sigmask")  # not on Windows
-    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if blocks else None
-    try:
-        yield
-    finally:
-        try:
-            for s, handler in handlers.items():
-                signal.signal(s, handler)
-        finally:
-            if blocks:
-                signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending Ctrl-C lands here
-        for s in dict.fromkeys(caught):
-            signal.raise_signal(s)
 
 
 def _progress_bar(total: int, initial: int, enabled: bool):

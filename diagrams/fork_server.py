@@ -11,8 +11,10 @@ it the first pool starts the server and waits for its imports.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import signal
+import threading
 
 #: What a local pool's fork server imports once, before it forks the workers: the
 #: parent's main module (as Python's forkserver does by default), the sweep runner and
@@ -27,11 +29,10 @@ def start_fork_server() -> bool:
     """Start this process's fork server now (its imports run in the background); False
     where the platform has none (Windows: the workers are spawned).
 
-    SIGINT is blocked while the server starts, so it inherits it blocked, as from
-    :func:`diagrams.ablation.local_executor`'s pools: a Ctrl-C to the process group during
-    its imports stops this process (one line, exit 130) but not the server, which is
-    ignoring SIGINT by the time the blocked signal could land; it exits when this process
-    does.
+    The server starts inside :func:`signals_held`, as the pools' processes do, and so
+    inherits SIGINT blocked: a Ctrl-C to the process group during its imports stops this
+    process (one line, exit 130) but not the server, which is ignoring SIGINT by the time
+    the blocked signal could land; it exits when this process does.
     """
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return False
@@ -42,11 +43,37 @@ def start_fork_server() -> bool:
     # then unblocks it around the tracker's start), which would let the server start
     # without it blocked.
     resource_tracker.ensure_running()
-    blocks = hasattr(signal, "pthread_sigmask")
+    with signals_held():
+        forkserver.ensure_running()
+    return True
+
+
+@contextlib.contextmanager
+def signals_held():
+    """Ctrl-C and SIGTERM held back inside, where a pool starts its processes, and taken on
+    the way out: this process is never interrupted with a worker half started. (The first
+    start of a fork server waits for its imports, 0.5 s or more: a Ctrl-C ignored there was
+    lost, and a SIGTERM there left a worker forked after this process had exited.) SIGINT
+    is blocked too, so the processes started here (spawned workers, or the fork server and
+    so its forks) inherit it blocked: a Ctrl-C to the process group does not reach them
+    before they ignore it (see :func:`diagrams.ablation._init_worker`)."""
+    caught: list[int] = []
+    handlers = {}
+    if threading.current_thread() is threading.main_thread():
+        handlers = {s: h for s in (signal.SIGINT, signal.SIGTERM)
+                    if (h := signal.getsignal(s)) is not None}
+        for s in handlers:
+            signal.signal(s, lambda signum, frame: caught.append(signum))
+    blocks = hasattr(signal, "pthread_sigmask")  # not on Windows
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if blocks else None
     try:
-        forkserver.ensure_running()
+        yield
     finally:
-        if blocks:
-            signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending Ctrl-C lands here
-    return True
+        try:
+            for s, handler in handlers.items():
+                signal.signal(s, handler)
+        finally:
+            if blocks:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending Ctrl-C lands here
+        for s in dict.fromkeys(caught):
+            signal.raise_signal(s)

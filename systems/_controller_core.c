@@ -234,6 +234,14 @@ static inline double py_mod(double v, double w) {
     return mod;
 }
 
+/* guidance.segment_frame on segment k-1 -> k: along-track s and cross-track e of (x, y). */
+static inline void segment_frame(const Route *rt, long k, double x, double y, double *s,
+                                 double *e) {
+    const double rx = x - rt->x[k - 1], ry = y - rt->y[k - 1];
+    *s = rt->gc[k] * rx + rt->gs[k] * ry;
+    *e = -rt->gs[k] * rx + rt->gc[k] * ry;
+}
+
 /* guidance.wrap_angle: (a + pi) % (2 pi) - pi. */
 static inline double wrap_angle(double a) { return py_mod(a + PI, 2.0 * PI) - PI; }
 
@@ -472,9 +480,8 @@ static PyObject *step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
         index = index < last ? index : last;
         index = index > 1 ? index : 1;
         while (index < last) {
-            const double rx = x - rt->x[index - 1], ry = y - rt->y[index - 1];
-            const double s = rt->gc[index] * rx + rt->gs[index] * ry;
-            double gap;
+            double s, e, gap;
+            segment_frame(rt, index, x, y, &s, &e);
             HYPOT(rt->x[index] - x, rt->y[index] - y, gap);
             if (gap <= radius || s >= rt->glen[index])
                 index += 1;
@@ -501,15 +508,15 @@ static PyObject *step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
             HYPOT(ax - x, ay - y, aim_distance);
             int passed = 0;
             if (index == last) {
-                const double rx = x - rt->x[index - 1], ry = y - rt->y[index - 1];
-                const double s = rt->gc[index] * rx + rt->gs[index] * ry;
+                double s, e;
+                segment_frame(rt, index, x, y, &s, &e);
                 passed = s >= rt->glen[index];
             }
             if (index == last && (aim_distance <= p->lookahead || passed)) {
                 course = py_atan2(ay - y, ax - x);  /* home on it */
             } else {  /* guidance.los_course */
-                const double rx = x - rt->x[index - 1], ry = y - rt->y[index - 1];
-                const double e = -rt->gs[index] * rx + rt->gc[index] * ry;
+                double s, e;
+                segment_frame(rt, index, x, y, &s, &e);
                 course = wrap_angle(rt->galpha[index] + py_atan2(-e, p->lookahead));
             }
             double corner;  /* guidance.corner_speed */

@@ -79,9 +79,10 @@ class WaypointController(LeafSystem):
     on hostile states and in closed loop). Every other tick, every input that is not
     finite, every floating-point exception, an int parameter beyond 2**26 (which a
     double does not hold as Python compares it) and a ``jets.max_thrust`` changed since
-    construction run the Python code, which stays the reference. Where the extension was not built (no C compiler at install) all ticks
-    run in Python: the same results, a paper run about 17 % slower (0.21 s against
-    0.18 s). ``compiled=False`` forces the Python code.
+    construction run the Python code, which stays the reference. Where the extension
+    was not built (no C compiler at install) all ticks run in Python: the same results,
+    a paper run about 17 % slower (0.21 s against 0.18 s). ``compiled=False`` forces the
+    Python code.
 
     .. pydrake_system::
         name: WaypointController
