@@ -53,8 +53,9 @@ import numpy as np
 import yaml
 
 from diagrams.fork_server import PRELOAD as _PRELOAD
-from diagrams.fork_server import signals_held as _signals_held
 from diagrams.scenario import ScenarioError, load_scenario, resolve_map, validate
+from planning.cli import interruption
+from planning.cli import signals_held as _signals_held
 from planning.io import atomic_write_json, load_yaml, read_text
 from planning.maps import to_dict
 
@@ -704,7 +705,9 @@ def run_sweep(sweep: Sweep, out: Path,
                     if factory is None:
                         raise RuntimeError("the executor broke and cannot be rebuilt")
                     current = factory()
-    except KeyboardInterrupt:
+    except BaseException as e:
+        if interruption(e) is None:
+            raise
         _stop(current)
         bar.close()
         record_meta(False)

@@ -11,10 +11,9 @@ it the first pool starts the server and waits for its imports.
 
 from __future__ import annotations
 
-import contextlib
 import multiprocessing
-import signal
-import threading
+
+from planning.cli import signals_held
 
 #: What a local pool's fork server imports once, before it forks the workers: the
 #: parent's main module (as Python's forkserver does by default), the sweep runner and
@@ -46,34 +45,3 @@ def start_fork_server() -> bool:
     with signals_held():
         forkserver.ensure_running()
     return True
-
-
-@contextlib.contextmanager
-def signals_held():
-    """Ctrl-C and SIGTERM held back inside, where a pool starts its processes, and taken on
-    the way out: this process is never interrupted with a worker half started. (The first
-    start of a fork server waits for its imports, 0.5 s or more: a Ctrl-C ignored there was
-    lost, and a SIGTERM there left a worker forked after this process had exited.) SIGINT
-    is blocked too, so the processes started here (spawned workers, or the fork server and
-    so its forks) inherit it blocked: a Ctrl-C to the process group does not reach them
-    before they ignore it (see :func:`diagrams.ablation._init_worker`)."""
-    caught: list[int] = []
-    handlers = {}
-    if threading.current_thread() is threading.main_thread():
-        handlers = {s: h for s in (signal.SIGINT, signal.SIGTERM)
-                    if (h := signal.getsignal(s)) is not None}
-        for s in handlers:
-            signal.signal(s, lambda signum, frame: caught.append(signum))
-    blocks = hasattr(signal, "pthread_sigmask")  # not on Windows
-    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if blocks else None
-    try:
-        yield
-    finally:
-        try:
-            for s, handler in handlers.items():
-                signal.signal(s, handler)
-        finally:
-            if blocks:
-                signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending Ctrl-C lands here
-        for s in dict.fromkeys(caught):
-            signal.raise_signal(s)

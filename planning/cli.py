@@ -3,14 +3,24 @@
 Bad input (a ``ValueError``, which every error of ours is, or a bad flag) exits 2
 with a single line on stderr. Ctrl-C (SIGINT) or SIGTERM exits 130 with one line.
 Nothing else is caught, so real bugs still show a traceback.
+
+Python can hide a signal's ``KeyboardInterrupt`` in two places, and both are handled:
+- Python 3.11 wraps one raised inside ``__set_name__`` (a class body, as while numpy
+  imports ``platform``) in a ``RuntimeError``: an exception whose cause is a
+  ``KeyboardInterrupt`` counts as that interruption.
+- One raised inside ``__del__``, a weakref or gc callback is "unraisable": Python prints
+  "Exception ignored" and runs on, so the signal would be lost. While ``run_main`` runs, the
+  signal is sent again a moment later instead, and lands in ordinary code.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import signal
 import sys
+import threading
 from pathlib import Path
 from typing import Callable, NoReturn, Sequence
 
@@ -117,10 +127,48 @@ def output_folder(path: str | os.PathLike, flag: str = "--out") -> Path:
     return folder
 
 
+_SIGTERM_LINE = "interrupted (SIGTERM)"
+RESEND_DELAY = 0.005  # s: how long after a swallowed interruption the signal is sent again
+
+
 def _terminate(signum, frame) -> NoReturn:
     # The same wording as Ctrl-C, so the one line reads alike whenever the signal lands
     # (during the imports, the simulation or the writing of files).
-    raise KeyboardInterrupt("interrupted (SIGTERM)")
+    raise KeyboardInterrupt(_SIGTERM_LINE)
+
+
+def interruption(error: BaseException | None) -> KeyboardInterrupt | None:
+    """The ``KeyboardInterrupt`` behind ``error``: ``error`` itself, or one in its chain of
+    causes (and of contexts not suppressed), as Python 3.11 wraps one raised inside
+    ``__set_name__`` in a ``RuntimeError``. None when there is none."""
+    seen = set()
+    while error is not None and id(error) not in seen:
+        if isinstance(error, KeyboardInterrupt):
+            return error
+        seen.add(id(error))
+        error = error.__cause__ or (None if error.__suppress_context__ else error.__context__)
+    return None
+
+
+def _resend_swallowed(previous_hook):
+    """A ``sys.unraisablehook`` that sends a swallowed interruption's signal again.
+
+    The new signal is sent from a short-lived thread, ``RESEND_DELAY`` later, to the process:
+    its handler then runs where the main thread is by then (not in the ``__del__`` that
+    swallowed the first), or once a block of held signals ends. Other unraisable
+    exceptions go to ``previous_hook``.
+    """
+    def hook(unraisable):
+        if not isinstance(unraisable.exc_value, KeyboardInterrupt):
+            return previous_hook(unraisable)
+        signum = (signal.SIGTERM if str(unraisable.exc_value) == _SIGTERM_LINE
+                  else signal.SIGINT)
+        resend = threading.Timer(RESEND_DELAY, os.kill, (os.getpid(), signum))
+        resend.daemon = True
+        hook.pending.append(resend)
+        resend.start()
+    hook.pending = []  # cancelled when main returns: finished work is not then killed
+    return hook
 
 
 def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> NoReturn:
@@ -132,15 +180,58 @@ def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> N
     # Ctrl-C raises KeyboardInterrupt even where a shell started us with SIGINT ignored.
     previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     previous = signal.signal(signal.SIGTERM, _terminate)
+    previous_hook = sys.unraisablehook
+    hook = sys.unraisablehook = _resend_swallowed(previous_hook)
     try:
         code = main(argv)
-    except ValueError as e:
-        fail(str(e))
-    except KeyboardInterrupt as e:
-        line = " ".join(str(e).split()) or "interrupted"
-        print(f"{line}", file=sys.stderr)
-        raise SystemExit(INTERRUPTED) from None
+    except BaseException as e:
+        stop = interruption(e)
+        if stop is not None:
+            line = " ".join(str(stop).split()) or "interrupted"
+            print(f"{line}", file=sys.stderr)
+            raise SystemExit(INTERRUPTED) from None
+        if isinstance(e, ValueError):
+            fail(str(e))
+        raise
     finally:
+        sys.unraisablehook = previous_hook
+        for resend in hook.pending:
+            resend.cancel()
         signal.signal(signal.SIGTERM, previous)
         signal.signal(signal.SIGINT, previous_int)
     raise SystemExit(code or 0)
+
+
+@contextlib.contextmanager
+def signals_held():
+    """Ctrl-C and SIGTERM held back inside, where a pool starts its processes, and taken on
+    the way out: this process is never interrupted with a worker half started. (The first
+    start of a fork server waits for its imports, 0.5 s or more: a Ctrl-C ignored there was
+    lost, and a SIGTERM there left a worker forked after this process had exited.) SIGINT
+    is blocked too, so the processes started here (spawned workers, or the fork server and
+    so its forks) inherit it blocked: a Ctrl-C to the process group does not reach them
+    before they ignore it (see :func:`diagrams.ablation._init_worker`).
+
+    The scripts also import Drake inside it: pydrake's initialisation catches an exception
+    raised in it and logs it as critical, with a stack, before raising it again, so a
+    signal landing there printed some 40 lines where one is due."""
+    caught: list[int] = []
+    handlers = {}
+    if threading.current_thread() is threading.main_thread():
+        handlers = {s: h for s in (signal.SIGINT, signal.SIGTERM)
+                    if (h := signal.getsignal(s)) is not None}
+        for s in handlers:
+            signal.signal(s, lambda signum, frame: caught.append(signum))
+    blocks = hasattr(signal, "pthread_sigmask")  # not on Windows
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if blocks else None
+    try:
+        yield
+    finally:
+        try:
+            for s, handler in handlers.items():
+                signal.signal(s, handler)
+        finally:
+            if blocks:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending Ctrl-C lands here
+        for s in dict.fromkeys(caught):
+            signal.raise_signal(s)

@@ -15,7 +15,14 @@ import shlex
 import sys
 from pathlib import Path
 
-from planning.cli import ArgumentParser, output_folder, positive_int, run_main
+from planning.cli import (
+    ArgumentParser,
+    interruption,
+    output_folder,
+    positive_int,
+    run_main,
+    signals_held,
+)
 
 FILES = """files written to DIR (each atomically, except the appended log):
   runs.jsonl       one JSON line per finished run: run_id, axes, seed, ok, summary or error
@@ -48,15 +55,16 @@ def main(argv=None) -> int:
 
         start_fork_server()
 
-    from diagrams.ablation import (
-        ALL_RUNS,
-        load_sweep,
-        local_executor,
-        markdown,
-        run_sweep,
-        summarise,
-    )
-    from diagrams.plotting import ablation_figure, save_figure
+    with signals_held():  # a signal inside pydrake's import is taken once it is done
+        from diagrams.ablation import (
+            ALL_RUNS,
+            load_sweep,
+            local_executor,
+            markdown,
+            run_sweep,
+            summarise,
+        )
+        from diagrams.plotting import ablation_figure, save_figure
     from planning.io import atomic_write_json, atomic_write_text
 
     sweep = load_sweep(args.sweep)
@@ -78,7 +86,9 @@ def main(argv=None) -> int:
     try:
         result = run_sweep(sweep, out, executor, resume=args.resume,
                            progress=not args.no_progress)
-    except KeyboardInterrupt:
+    except BaseException as e:
+        if interruption(e) is None:
+            raise
         from diagrams.ablation import read_records
 
         kept = len(read_records(out / "runs.jsonl"))

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from planning.cli import ArgumentParser, positive_int, run_main
+from planning.cli import ArgumentParser, positive_int, run_main, signals_held
 from planning.io import atomic_write_json
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,8 +49,9 @@ def main(argv=None) -> int:
 
     start_fork_server()  # as ablate.py: it imports the simulation while we do
 
-    from diagrams.ablation import load_sweep, local_executor, run_sweep
-    from diagrams.scenario import load_scenario
+    with signals_held():  # a signal inside pydrake's import is taken once it is done
+        from diagrams.ablation import load_sweep, local_executor, run_sweep
+        from diagrams.scenario import load_scenario
 
     if args.quick:
         args.runs = 10

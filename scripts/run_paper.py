@@ -15,10 +15,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
 from diagrams.plotting import plan_figure, save_figure
 from diagrams.reports import REFERENCE_MAPS, write_reproduction
-from planning.cli import ArgumentParser, positive_int, run_main
+from planning.cli import ArgumentParser, positive_int, run_main, signals_held
 from planning.io import atomic_write_json
 from planning.maps import load_map
 from planning.planners import PLANNERS, plan
@@ -52,15 +51,16 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", type=positive_int, default=30, help="seeds of the reproduction")
     args = parser.parse_args(argv)
     out = Path(args.out)
+    with signals_held():  # a signal inside pydrake's import is taken once it is done
+        import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
+        from diagrams.replay import write_views
+        from diagrams.scenario import load_scenario
+        from diagrams.simulation import run, summary_line, write_outputs
     print("== Planning the reference maps")
     print("\n".join(plan_reference_maps(out, args.seed)))
     print(f"\n== Reproducing the paper's comparison ({args.seeds} seeds)")
     print(write_reproduction(out / "reproduction", args.seeds))
     print("== Closed-loop paper scenarios (Drake diagram)")
-    from diagrams.replay import write_views
-    from diagrams.scenario import load_scenario
-    from diagrams.simulation import run, summary_line, write_outputs
-
     for path in sorted((ROOT / "scenarios").glob("paper-*.yaml")):
         scenario, base = load_scenario(path)
         result = run(scenario=scenario, base_dir=base)

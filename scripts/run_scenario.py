@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from planning.cli import ArgumentParser, output_folder, run_main
+from planning.cli import ArgumentParser, interruption, output_folder, run_main, signals_held
 
 FILES = """files written to DIR (each atomically, with the umask's mode):
   trajectory.csv   one row per log sample; columns with units in their names
@@ -45,9 +45,10 @@ def main(argv=None) -> int:
                         help="write DIR/trajectory.gif (default) or .mp4, a top view for slides")
     args = parser.parse_args(argv)
 
-    from diagrams.replay import start_live_view, write_views
-    from diagrams.scenario import load_scenario
-    from diagrams.simulation import run, summary_line, write_outputs
+    with signals_held():  # a signal inside pydrake's import is taken once it is done
+        from diagrams.replay import start_live_view, write_views
+        from diagrams.scenario import load_scenario
+        from diagrams.simulation import run, summary_line, write_outputs
 
     scenario, base = load_scenario(args.scenario, args.scenario_text, args.seed)
     if not scenario.name:
@@ -56,7 +57,9 @@ def main(argv=None) -> int:
     meshcat = start_live_view(scenario) if args.meshcat else None
     try:
         result = run(scenario=scenario, base_dir=base, meshcat=meshcat)
-    except KeyboardInterrupt:
+    except BaseException as e:
+        if interruption(e) is None:
+            raise
         raise KeyboardInterrupt(f"interrupted: nothing written to {out}/") from None
     write_outputs(result, out)
     write_views(result, scenario, out, not args.no_replay, args.animate, meshcat)
