@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+import queue
 import signal
 import sys
 import threading
@@ -150,25 +151,52 @@ def interruption(error: BaseException | None) -> KeyboardInterrupt | None:
     return None
 
 
-def _resend_swallowed(previous_hook):
+class _Resender:
     """A ``sys.unraisablehook`` that sends a swallowed interruption's signal again.
 
-    The new signal is sent from a short-lived thread, ``RESEND_DELAY`` later, to the process:
+    The new signal is sent ``RESEND_DELAY`` later, to the process, by a thread started
+    with ``run_main`` (not from inside the hook: a thread's start waits for it, and a
+    resend due by then landed in the hook itself, where Python swallowed it once more):
     its handler then runs where the main thread is by then (not in the ``__del__`` that
     swallowed the first), or once a block of held signals ends. Other unraisable
-    exceptions go to ``previous_hook``.
+    exceptions go to ``previous_hook``. After :meth:`stop` nothing more is sent, so work
+    that has finished is not then killed.
     """
-    def hook(unraisable):
-        if not isinstance(unraisable.exc_value, KeyboardInterrupt):
-            return previous_hook(unraisable)
-        signum = (signal.SIGTERM if str(unraisable.exc_value) == _SIGTERM_LINE
-                  else signal.SIGINT)
-        resend = threading.Timer(RESEND_DELAY, os.kill, (os.getpid(), signum))
-        resend.daemon = True
-        hook.pending.append(resend)
-        resend.start()
-    hook.pending = []  # cancelled when main returns: finished work is not then killed
-    return hook
+
+    def __init__(self, previous_hook):
+        self.previous_hook = previous_hook
+        self.due: queue.SimpleQueue = queue.SimpleQueue()
+        self.stopped = threading.Event()
+        self.lock = threading.Lock()  # a signal is sent, or stop() has returned: never both
+        self.thread = threading.Thread(target=self._send, name="resend-interruption",
+                                       daemon=True)
+        self.thread.start()
+
+    def __call__(self, unraisable):
+        try:
+            if not isinstance(unraisable.exc_value, KeyboardInterrupt):
+                return self.previous_hook(unraisable)
+            self.due.put(_signal_of(unraisable.exc_value))
+        except KeyboardInterrupt as e:  # a signal landing in here is swallowed too
+            self.due.put(_signal_of(e))
+
+    def _send(self):
+        while (signum := self.due.get()) is not None:
+            if self.stopped.wait(RESEND_DELAY):
+                return
+            with self.lock:
+                if self.stopped.is_set():
+                    return
+                os.kill(os.getpid(), signum)
+
+    def stop(self):
+        with self.lock:
+            self.stopped.set()
+        self.due.put(None)
+
+
+def _signal_of(stop: KeyboardInterrupt) -> int:
+    return signal.SIGTERM if str(stop) == _SIGTERM_LINE else signal.SIGINT
 
 
 def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> NoReturn:
@@ -181,7 +209,7 @@ def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> N
     previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     previous = signal.signal(signal.SIGTERM, _terminate)
     previous_hook = sys.unraisablehook
-    hook = sys.unraisablehook = _resend_swallowed(previous_hook)
+    hook = sys.unraisablehook = _Resender(previous_hook)
     try:
         code = main(argv)
     except BaseException as e:
@@ -195,8 +223,7 @@ def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> N
         raise
     finally:
         sys.unraisablehook = previous_hook
-        for resend in hook.pending:
-            resend.cancel()
+        hook.stop()
         signal.signal(signal.SIGTERM, previous)
         signal.signal(signal.SIGINT, previous_int)
     raise SystemExit(code or 0)
