@@ -80,9 +80,9 @@ def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
     final = Path(path)
     final.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
-    os.close(fd)
-    os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the mode of a new file
-    try:
+    try:  # from here on: a signal landing in the close or the chmod leaves no temp file
+        os.close(fd)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the mode of a new file
         write(tmp)
         os.replace(tmp, final)
     except BaseException:
