@@ -14,6 +14,9 @@ before anything is simulated; Ctrl-C exits 130 with one line and writes nothing.
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 from pathlib import Path
 
 from planning.cli import ArgumentParser, interruption, output_folder, run_main, signals_held
@@ -61,8 +64,24 @@ def main(argv=None) -> int:
         if interruption(e) is None:
             raise
         raise KeyboardInterrupt(f"interrupted: nothing written to {out}/") from None
-    write_outputs(result, out)
-    write_views(result, scenario, out, not args.no_replay, args.animate, meshcat)
+    # All the files or none: written into a hidden folder in DIR, then moved in together
+    # with signals held, so Ctrl-C while they are written (seconds, for the plots) leaves
+    # DIR as it was, not this run's first files beside an earlier run's others.
+    staging = Path(tempfile.mkdtemp(prefix=".writing.", dir=out))
+    try:
+        write_outputs(result, staging)
+        write_views(result, scenario, staging, not args.no_replay, args.animate)
+    except BaseException as e:
+        shutil.rmtree(staging, ignore_errors=True)
+        if interruption(e) is None:
+            raise
+        raise KeyboardInterrupt(f"interrupted: nothing written to {out}/") from None
+    with signals_held():
+        for path in staging.iterdir():
+            os.replace(path, out / path.name)
+        staging.rmdir()
+    if meshcat is not None:  # the replay in the live viewer, once the files are written
+        write_views(result, scenario, out, False, None, meshcat)
     print(summary_line(result.summary))
     return 0
 
