@@ -188,3 +188,42 @@ def test_run_main_twice_restores_the_hook_and_other_unraisables_still_print():
     assert done.stdout == "both returned\n"
     assert done.stderr.count("Exception ignored in: <function Broken.__del__") == 2
     assert done.stderr.count("OSError: a close that failed") == 2
+
+
+# The interpreter's shutdown after run_main (some 170 ms for run_scenario.py: atexit
+# callbacks, then the modules' teardown) had the default handlers back: a second Ctrl-C
+# there killed the process by SIGINT (returncode -2) after the one line, a SIGTERM by
+# SIGTERM (-15), and a signal there after finished work did the same, or printed
+# "Exception ignored in atexit callback" with a stack. (Found by signalling
+# run_scenario.py at random times: 6 of 13 double Ctrl-Cs.) The signal here lands in an
+# atexit callback registered before run_main, so it runs after run_main's own.
+SIGNAL_IN_SHUTDOWN = """
+    import atexit, os, signal, sys
+    from planning.cli import run_main
+
+    SIGNAL, HOW = getattr(signal, sys.argv[1]), sys.argv[2]
+
+    def late():
+        os.kill(os.getpid(), SIGNAL)
+        for _ in range(10_000):
+            pass
+
+    atexit.register(late)
+
+    def main(argv):
+        if HOW == "interrupted":
+            raise KeyboardInterrupt("interrupted (SIGTERM)")
+        return 0
+
+    run_main(main)
+"""
+
+
+@pytest.mark.parametrize("signal_name", ["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("how, code, stderr", [("interrupted", 130, ["interrupted (SIGTERM)"]),
+                                               ("finished", 0, [])])
+def test_a_signal_during_the_shutdown_after_run_main_changes_nothing(signal_name, how, code,
+                                                                      stderr):
+    done = run_script(SIGNAL_IN_SHUTDOWN, signal_name, how)
+    assert done.returncode == code, done.stderr
+    assert done.stderr.splitlines() == stderr
