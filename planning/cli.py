@@ -16,6 +16,7 @@ Python can hide a signal's ``KeyboardInterrupt`` in two places, and both are han
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import os
 import queue
@@ -230,7 +231,17 @@ def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> N
         hook.stop()
         signal.signal(signal.SIGTERM, previous)
         signal.signal(signal.SIGINT, previous_int)
+        # and ignored once the interpreter shuts down (atexit runs the last registered
+        # first): a Ctrl-C in its 0.1-0.2 s of teardown killed a finished script, or one
+        # that had printed its line, by SIGINT.
+        atexit.unregister(_ignore_signals)
+        atexit.register(_ignore_signals)
     raise SystemExit(code or 0)
+
+
+def _ignore_signals() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 @contextlib.contextmanager
