@@ -227,3 +227,44 @@ def test_a_signal_during_the_shutdown_after_run_main_changes_nothing(signal_name
     done = run_script(SIGNAL_IN_SHUTDOWN, signal_name, how)
     assert done.returncode == code, done.stderr
     assert done.stderr.splitlines() == stderr
+
+
+# plan.py, run_paper.py and bench_ablation.py import numpy, shapely, yaml (and matplotlib)
+# at module level, before run_main: 0.2-0.7 s of the script's own lines where a Ctrl-C
+# printed a 15-line traceback and a SIGTERM killed the script silently (-15). (Found by
+# signalling plan.py at random times: 5 of 30.) The signal here lands inside the import of
+# yaml, which each of them imports at module level.
+SIGNAL_IN_YAML_IMPORT = textwrap.dedent("""
+    import os, signal, sys
+
+    class SignalOnImport:
+        def find_spec(self, name, path=None, target=None):
+            if name == "yaml" and sys.argv[0].endswith(os.environ["SCRIPT"]):
+                sys.meta_path.remove(self)
+                os.kill(os.getpid(), getattr(signal, os.environ["SIGNAL"]))
+                for _ in range(10_000):
+                    pass
+            return None
+
+    sys.meta_path.insert(0, SignalOnImport())
+""")
+
+
+@pytest.mark.parametrize("signal_name, line", [("SIGTERM", "interrupted (SIGTERM)"),
+                                               ("SIGINT", "interrupted")])
+@pytest.mark.parametrize("script, args", [
+    ("plan.py", ["data/maps/textbook-map.yaml", "--planner", "dijkstra"]),
+    ("run_paper.py", ["--out", "OUT"]),
+    ("bench_ablation.py", ["--quick", "--out", "OUT"]),
+])
+def test_a_signal_in_a_scripts_module_level_imports_exits_130_with_one_line(
+        tmp_path, script, args, signal_name, line):
+    (tmp_path / "hook").mkdir()
+    (tmp_path / "hook" / "sitecustomize.py").write_text(SIGNAL_IN_YAML_IMPORT)
+    env = dict(os.environ, PYTHONPATH=str(tmp_path / "hook"), SCRIPT=script, SIGNAL=signal_name)
+    args = [str(tmp_path / "out") if a == "OUT" else a for a in args]
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *args], cwd=ROOT,
+                          env=env, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 130, done.stderr
+    assert done.stderr.splitlines() == [line]
+    assert not (tmp_path / "out").exists()
