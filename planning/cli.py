@@ -239,6 +239,29 @@ def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> N
     raise SystemExit(code or 0)
 
 
+@contextlib.contextmanager
+def imports_interruptible():
+    """Around a script's module-level imports, before :func:`run_main` runs: Ctrl-C or
+    SIGTERM there exits 130 with one line too. (plan.py's numpy, shapely and yaml take
+    some 0.2 s, run_paper.py's matplotlib 0.7 s: a signal there printed a traceback, or
+    SIGTERM killed the script without a line.)"""
+    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        yield
+    except BaseException as e:
+        stop = interruption(e)
+        if stop is None:
+            raise
+        _ignore_signals()
+        print(" ".join(str(stop).split()) or "interrupted", file=sys.stderr)
+        atexit.register(_ignore_signals)
+        raise SystemExit(INTERRUPTED) from None
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
+
+
 def _ignore_signals() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)

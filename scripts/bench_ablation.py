@@ -26,10 +26,18 @@ import json
 import time
 from pathlib import Path
 
-import numpy as np
+from planning.cli import (
+    ArgumentParser,
+    imports_interruptible,
+    positive_int,
+    run_main,
+    signals_held,
+)
 
-from planning.cli import ArgumentParser, positive_int, run_main, signals_held
-from planning.io import atomic_write_json
+with imports_interruptible():  # numpy and yaml: some 0.2 s
+    import numpy as np
+
+    from planning.io import atomic_write_json
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The C++ floor probe's RTF on this machine when issue 13 set the targets (its text:

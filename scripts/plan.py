@@ -23,19 +23,29 @@ from __future__ import annotations
 import argparse
 import json
 
-from planning.aco import LOCAL_SEARCH_MODES, MAX_ANTS, MAX_ITERATIONS
-from planning.cli import ArgumentParser, non_negative_int, output_file, positive_int, run_main
-from planning.cost import (
-    DEFAULT_CROSSING_TIME,
-    DEFAULT_LAND_SPEED,
-    DEFAULT_WATER_SPEED,
-    RobotSpeeds,
-    TravelCost,
-    positive_finite,
+from planning.cli import (
+    ArgumentParser,
+    imports_interruptible,
+    non_negative_int,
+    output_file,
+    positive_int,
+    run_main,
 )
-from planning.maps import load_map
-from planning.planners import PLANNERS, plan
-from planning.tour import ORDER_SOLVERS
+
+with imports_interruptible():  # numpy, shapely and yaml: some 0.2 s
+    from planning.aco import LOCAL_SEARCH_MODES, MAX_ANTS, MAX_ITERATIONS
+    from planning.cost import (
+        DEFAULT_CROSSING_TIME,
+        DEFAULT_LAND_SPEED,
+        DEFAULT_WATER_SPEED,
+        RobotSpeeds,
+        TravelCost,
+        positive_finite,
+    )
+    from planning.maps import load_map
+    from planning.planners import PLANNERS, plan
+    from planning.tour import ORDER_SOLVERS
+
 
 PLOT_FORMATS = ("png", "pdf", "svg")
 

@@ -15,12 +15,20 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from diagrams.plotting import plan_figure, save_figure
-from diagrams.reports import REFERENCE_MAPS, write_reproduction
-from planning.cli import ArgumentParser, positive_int, run_main, signals_held
-from planning.io import atomic_write_json
-from planning.maps import load_map
-from planning.planners import PLANNERS, plan
+from planning.cli import (
+    ArgumentParser,
+    imports_interruptible,
+    positive_int,
+    run_main,
+    signals_held,
+)
+
+with imports_interruptible():  # matplotlib, numpy, shapely and yaml: some 0.7 s
+    from diagrams.plotting import plan_figure, save_figure
+    from diagrams.reports import REFERENCE_MAPS, write_reproduction
+    from planning.io import atomic_write_json
+    from planning.maps import load_map
+    from planning.planners import PLANNERS, plan
 
 ROOT = Path(__file__).resolve().parents[1]
 
