@@ -210,8 +210,9 @@ def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> N
     previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     previous = signal.signal(signal.SIGTERM, _terminate)
     previous_hook = sys.unraisablehook
-    hook = sys.unraisablehook = _Resender(previous_hook)
-    try:
+    hook = None
+    try:  # (the resend thread's start waits for it: a signal may land there too)
+        hook = sys.unraisablehook = _Resender(previous_hook)
         code = main(argv)
     except BaseException as e:
         # A second Ctrl-C (or SIGTERM) is ignored from here on: it would interrupt the
@@ -228,7 +229,8 @@ def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> N
         raise
     finally:
         sys.unraisablehook = previous_hook
-        hook.stop()
+        if hook is not None:
+            hook.stop()
         signal.signal(signal.SIGTERM, previous)
         signal.signal(signal.SIGINT, previous_int)
         # and ignored once the interpreter shuts down (atexit runs the last registered

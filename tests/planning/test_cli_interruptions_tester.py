@@ -268,3 +268,28 @@ def test_a_signal_in_a_scripts_module_level_imports_exits_130_with_one_line(
     assert done.returncode == 130, done.stderr
     assert done.stderr.splitlines() == [line]
     assert not (tmp_path / "out").exists()
+
+
+# run_main starts its resend thread before main; a thread's start waits for the thread,
+# and a signal landing there must not escape as a traceback.
+SIGNAL_WHILE_RUN_MAIN_STARTS = """
+    import os, signal, sys, threading
+    from planning.cli import run_main
+
+    _start = threading.Thread.start
+
+    def start(self):
+        os.kill(os.getpid(), signal.SIGTERM)
+        for _ in range(10_000):
+            pass
+        _start(self)
+
+    threading.Thread.start = start
+    run_main(lambda argv: 0)
+"""
+
+
+def test_a_signal_while_run_main_starts_its_resend_thread_exits_130_with_one_line():
+    done = run_script(SIGNAL_WHILE_RUN_MAIN_STARTS)
+    assert done.returncode == 130, done.stderr
+    assert done.stderr.splitlines() == ["interrupted (SIGTERM)"]
