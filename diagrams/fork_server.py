@@ -1,4 +1,5 @@
-"""The fork server of the local sweep workers, started early (light: imports no Drake).
+"""The scripts' start-up: the sweep workers' fork server started early, and Drake's core
+imported with signals held (light: this module imports no Drake itself).
 
 A local sweep's workers are forked from Python's ``forkserver``, which imports
 :data:`PRELOAD` once (about 0.5 s here) before it forks the first worker
@@ -7,6 +8,10 @@ now, in the background, so that its imports run while the caller does its own (a
 that then imports the simulation itself spends the same 0.5 s side by side, on the other
 core): ``scripts/ablate.py`` and ``scripts/bench_ablation.py`` call it first thing. Without
 it the first pool starts the server and waits for its imports.
+
+:func:`import_drake` imports pydrake's core where a Ctrl-C or SIGTERM cannot land inside it
+(``scripts/ablate.py``, ``run_scenario.py``, ``run_paper.py`` and ``bench_ablation.py``
+call it before they import the simulation).
 """
 
 from __future__ import annotations
@@ -45,3 +50,16 @@ def start_fork_server() -> bool:
     with signals_held():
         forkserver.ensure_running()
     return True
+
+
+def import_drake() -> None:
+    """Import pydrake's core, ``pydrake.common`` (0.1-0.2 s), inside :func:`signals_held`.
+
+    pydrake's initialisation catches an exception raised inside it (a Ctrl-C or SIGTERM
+    landing in one of the Python functions it calls) and logs "Could not initialize
+    pydrake: KeyboardInterrupt" as critical, with a 40-line stack, before raising it again.
+    Held, the signal is taken just after the import, with the script's one line. The rest
+    of Drake's imports run unheld, so a signal there stops the script at once.
+    """
+    with signals_held():
+        import pydrake.common  # noqa: F401

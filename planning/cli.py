@@ -212,9 +212,10 @@ def signals_held():
     so its forks) inherit it blocked: a Ctrl-C to the process group does not reach them
     before they ignore it (see :func:`diagrams.ablation._init_worker`).
 
-    The scripts also import Drake inside it: pydrake's initialisation catches an exception
-    raised in it and logs it as critical, with a stack, before raising it again, so a
-    signal landing there printed some 40 lines where one is due."""
+    The scripts also import pydrake's core inside it (:func:`diagrams.fork_server.import_drake`):
+    pydrake's initialisation catches an exception raised in it and logs it as critical, with a
+    stack, before raising it again, so a signal landing there printed some 40 lines where one
+    is due."""
     caught: list[int] = []
     handlers = {}
     if threading.current_thread() is threading.main_thread():

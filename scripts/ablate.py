@@ -15,13 +15,13 @@ import shlex
 import sys
 from pathlib import Path
 
+from diagrams.fork_server import import_drake, start_fork_server
 from planning.cli import (
     ArgumentParser,
     interruption,
     output_folder,
     positive_int,
     run_main,
-    signals_held,
 )
 
 FILES = """files written to DIR (each atomically, except the appended log):
@@ -51,20 +51,18 @@ def main(argv=None) -> int:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     if args.scheduler is None:  # local workers: their fork server imports while we do
-        from diagrams.fork_server import start_fork_server
-
         start_fork_server()
 
-    with signals_held():  # a signal inside pydrake's import is taken once it is done
-        from diagrams.ablation import (
-            ALL_RUNS,
-            load_sweep,
-            local_executor,
-            markdown,
-            run_sweep,
-            summarise,
-        )
-        from diagrams.plotting import ablation_figure, save_figure
+    import_drake()  # pydrake's core with signals held: see its docstring
+    from diagrams.ablation import (
+        ALL_RUNS,
+        load_sweep,
+        local_executor,
+        markdown,
+        run_sweep,
+        summarise,
+    )
+    from diagrams.plotting import ablation_figure, save_figure
     from planning.io import atomic_write_json, atomic_write_text
 
     sweep = load_sweep(args.sweep)

@@ -28,7 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from planning.cli import ArgumentParser, positive_int, run_main, signals_held
+from diagrams.fork_server import import_drake, start_fork_server
+from planning.cli import ArgumentParser, positive_int, run_main
 from planning.io import atomic_write_json
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,13 +46,11 @@ def main(argv=None) -> int:
     parser.add_argument("--batched-ants", action="store_true",
                         help="plan with batched ants (planner.aco.batched: true)")
     args = parser.parse_args(argv)
-    from diagrams.fork_server import start_fork_server
-
     start_fork_server()  # as ablate.py: it imports the simulation while we do
 
-    with signals_held():  # a signal inside pydrake's import is taken once it is done
-        from diagrams.ablation import load_sweep, local_executor, run_sweep
-        from diagrams.scenario import load_scenario
+    import_drake()  # pydrake's core with signals held: see its docstring
+    from diagrams.ablation import load_sweep, local_executor, run_sweep
+    from diagrams.scenario import load_scenario
 
     if args.quick:
         args.runs = 10

@@ -23,19 +23,10 @@ from __future__ import annotations
 import argparse
 import json
 
-from planning.aco import LOCAL_SEARCH_MODES, MAX_ANTS, MAX_ITERATIONS
 from planning.cli import ArgumentParser, non_negative_int, output_file, positive_int, run_main
-from planning.cost import (
-    DEFAULT_CROSSING_TIME,
-    DEFAULT_LAND_SPEED,
-    DEFAULT_WATER_SPEED,
-    RobotSpeeds,
-    TravelCost,
-    positive_finite,
-)
-from planning.maps import load_map
-from planning.planners import PLANNERS, plan
-from planning.tour import ORDER_SOLVERS
+
+# The planners (numpy, shapely: about 0.25 s) are imported inside main, once run_main
+# takes Ctrl-C and SIGTERM: a signal in those imports printed a traceback.
 
 PLOT_FORMATS = ("png", "pdf", "svg")
 
@@ -46,6 +37,8 @@ def positive_number(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    from planning.cost import positive_finite
+
     try:
         return positive_finite(value, "value")
     except ValueError:
@@ -54,6 +47,18 @@ def positive_number(text: str) -> float:
 
 
 def main(argv=None) -> int:
+    from planning.aco import LOCAL_SEARCH_MODES, MAX_ANTS, MAX_ITERATIONS
+    from planning.cost import (
+        DEFAULT_CROSSING_TIME,
+        DEFAULT_LAND_SPEED,
+        DEFAULT_WATER_SPEED,
+        RobotSpeeds,
+        TravelCost,
+    )
+    from planning.maps import load_map
+    from planning.planners import PLANNERS, plan
+    from planning.tour import ORDER_SOLVERS
+
     parser = ArgumentParser(prog="plan.py", description=__doc__)
     parser.add_argument("map", help="map file (YAML, metres)")
     parser.add_argument("--planner", required=True, help="one of: " + ", ".join(PLANNERS))

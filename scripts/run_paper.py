@@ -15,19 +15,22 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from diagrams.plotting import plan_figure, save_figure
-from diagrams.reports import REFERENCE_MAPS, write_reproduction
-from planning.cli import ArgumentParser, positive_int, run_main, signals_held
-from planning.io import atomic_write_json
-from planning.maps import load_map
-from planning.planners import PLANNERS, plan
+from planning.cli import ArgumentParser, positive_int, run_main
+
+# The rest is imported inside the functions, once run_main takes Ctrl-C and SIGTERM: the
+# imports take about 0.9 s, and a signal there printed a traceback.
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-
 def plan_reference_maps(out: Path, seed: int = 0) -> list[str]:
     """Plan both reference maps with every planner; return the summary lines."""
+    from diagrams.plotting import plan_figure, save_figure
+    from diagrams.reports import REFERENCE_MAPS
+    from planning.io import atomic_write_json
+    from planning.maps import load_map
+    from planning.planners import PLANNERS, plan
+
     lines = [f"{'map':<11} {'planner':<13} {'length [m]':>10} {'time [ms]':>9}  route"]
     for name, path in REFERENCE_MAPS.items():
         spec = load_map(path)
@@ -51,11 +54,15 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", type=positive_int, default=30, help="seeds of the reproduction")
     args = parser.parse_args(argv)
     out = Path(args.out)
-    with signals_held():  # a signal inside pydrake's import is taken once it is done
-        import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
-        from diagrams.replay import write_views
-        from diagrams.scenario import load_scenario
-        from diagrams.simulation import run, summary_line, write_outputs
+    from diagrams.fork_server import import_drake
+
+    import_drake()  # pydrake's core with signals held: see its docstring
+    import systems.gcs_planner  # noqa: F401  (registers the gcs planner)
+    from diagrams.replay import write_views
+    from diagrams.reports import write_reproduction
+    from diagrams.scenario import load_scenario
+    from diagrams.simulation import run, summary_line, write_outputs
+
     print("== Planning the reference maps")
     print("\n".join(plan_reference_maps(out, args.seed)))
     print(f"\n== Reproducing the paper's comparison ({args.seeds} seeds)")

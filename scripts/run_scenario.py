@@ -16,7 +16,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from planning.cli import ArgumentParser, interruption, output_folder, run_main, signals_held
+from diagrams.fork_server import import_drake
+from planning.cli import ArgumentParser, interruption, output_folder, run_main
 
 FILES = """files written to DIR (each atomically, with the umask's mode):
   trajectory.csv   one row per log sample; columns with units in their names
@@ -45,10 +46,10 @@ def main(argv=None) -> int:
                         help="write DIR/trajectory.gif (default) or .mp4, a top view for slides")
     args = parser.parse_args(argv)
 
-    with signals_held():  # a signal inside pydrake's import is taken once it is done
-        from diagrams.replay import start_live_view, write_views
-        from diagrams.scenario import load_scenario
-        from diagrams.simulation import run, summary_line, write_outputs
+    import_drake()  # pydrake's core with signals held: see its docstring
+    from diagrams.replay import start_live_view, write_views
+    from diagrams.scenario import load_scenario
+    from diagrams.simulation import run, summary_line, write_outputs
 
     scenario, base = load_scenario(args.scenario, args.scenario_text, args.seed)
     if not scenario.name:

@@ -156,3 +156,40 @@ def test_a_signal_inside_pydrakes_import_stops_a_script_with_one_line(tmp_path, 
                           text=True, timeout=120)
     assert done.returncode == 130, done.stderr
     assert done.stderr.splitlines() == ["interrupted (SIGTERM)"]
+
+
+# Loaded at start-up: a Ctrl-C (SIGINT, to the script alone) the moment the script first
+# imports numpy, the first of its heavy imports. run_paper.py imported them at module level,
+# before run_main took Ctrl-C (0.9 s), plan.py too (0.25 s): a traceback, killed by SIGINT.
+CTRL_C_AT_NUMPY = textwrap.dedent("""
+    import os, signal, sys
+
+    class CtrlCAtNumpy:
+        def find_spec(self, name, path=None, target=None):
+            if name == "numpy" and sys.argv[0].endswith(".py"):
+                sys.meta_path.remove(self)
+                os.kill(os.getpid(), signal.SIGINT)
+                for _ in range(10_000):
+                    pass
+            return None
+
+    sys.meta_path.insert(0, CtrlCAtNumpy())
+""")
+
+
+@pytest.mark.parametrize("script, args", [
+    ("plan.py", ["data/maps/textbook-map.yaml", "--planner", "dijkstra"]),
+    ("run_paper.py", ["--out", "OUT"]),
+    ("reproduce_paper.py", ["--out", "OUT"]),
+    ("run_scenario.py", ["scenarios/paper-water.yaml", "--out", "OUT"]),
+    ("ablate.py", ["sweeps/paper-closed-loop.yaml", "--out", "OUT"]),
+])
+def test_ctrl_c_in_a_scripts_first_heavy_import_is_one_line(tmp_path, script, args):
+    (tmp_path / "hook").mkdir()
+    (tmp_path / "hook" / "sitecustomize.py").write_text(CTRL_C_AT_NUMPY)
+    env = dict(os.environ, PYTHONPATH=str(tmp_path / "hook"))
+    args = [str(tmp_path / "out") if a == "OUT" else a for a in args]
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *args], cwd=ROOT,
+                          env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 130, done.stderr
+    assert done.stderr.splitlines() == ["interrupted"]
