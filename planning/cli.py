@@ -241,29 +241,6 @@ def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> N
     raise SystemExit(code or 0)
 
 
-@contextlib.contextmanager
-def imports_interruptible():
-    """Around a script's module-level imports, before :func:`run_main` runs: Ctrl-C or
-    SIGTERM there exits 130 with one line too. (plan.py's numpy, shapely and yaml take
-    some 0.2 s, run_paper.py's matplotlib 0.7 s: a signal there printed a traceback, or
-    SIGTERM killed the script without a line.)"""
-    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
-    previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
-        yield
-    except BaseException as e:
-        stop = interruption(e)
-        if stop is None:
-            raise
-        _ignore_signals()
-        print(" ".join(str(stop).split()) or "interrupted", file=sys.stderr)
-        atexit.register(_ignore_signals)
-        raise SystemExit(INTERRUPTED) from None
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-        signal.signal(signal.SIGINT, previous_int)
-
-
 def _ignore_signals() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
@@ -279,9 +256,10 @@ def signals_held():
     so its forks) inherit it blocked: a Ctrl-C to the process group does not reach them
     before they ignore it (see :func:`diagrams.ablation._init_worker`).
 
-    The scripts also import Drake inside it: pydrake's initialisation catches an exception
-    raised in it and logs it as critical, with a stack, before raising it again, so a
-    signal landing there printed some 40 lines where one is due."""
+    The scripts also import pydrake's core inside it (:func:`diagrams.fork_server.import_drake`):
+    pydrake's initialisation catches an exception raised in it and logs it as critical, with a
+    stack, before raising it again, so a signal landing there printed some 40 lines where one
+    is due."""
     caught: list[int] = []
     handlers = {}
     if threading.current_thread() is threading.main_thread():

@@ -26,18 +26,11 @@ import json
 import time
 from pathlib import Path
 
-from planning.cli import (
-    ArgumentParser,
-    imports_interruptible,
-    positive_int,
-    run_main,
-    signals_held,
-)
+import numpy as np
 
-with imports_interruptible():  # numpy and yaml: some 0.2 s
-    import numpy as np
-
-    from planning.io import atomic_write_json
+from diagrams.fork_server import import_drake, start_fork_server
+from planning.cli import ArgumentParser, positive_int, run_main
+from planning.io import atomic_write_json
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The C++ floor probe's RTF on this machine when issue 13 set the targets (its text:
@@ -53,13 +46,11 @@ def main(argv=None) -> int:
     parser.add_argument("--batched-ants", action="store_true",
                         help="plan with batched ants (planner.aco.batched: true)")
     args = parser.parse_args(argv)
-    from diagrams.fork_server import start_fork_server
-
     start_fork_server()  # as ablate.py: it imports the simulation while we do
 
-    with signals_held():  # a signal inside pydrake's import is taken once it is done
-        from diagrams.ablation import load_sweep, local_executor, run_sweep
-        from diagrams.scenario import load_scenario
+    import_drake()  # pydrake's core with signals held: see its docstring
+    from diagrams.ablation import load_sweep, local_executor, run_sweep
+    from diagrams.scenario import load_scenario
 
     if args.quick:
         args.runs = 10

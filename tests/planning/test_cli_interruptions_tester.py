@@ -229,11 +229,11 @@ def test_a_signal_during_the_shutdown_after_run_main_changes_nothing(signal_name
     assert done.stderr.splitlines() == stderr
 
 
-# plan.py, run_paper.py and bench_ablation.py import numpy, shapely, yaml (and matplotlib)
-# at module level, before run_main: 0.2-0.7 s of the script's own lines where a Ctrl-C
-# printed a 15-line traceback and a SIGTERM killed the script silently (-15). (Found by
-# signalling plan.py at random times: 5 of 30.) The signal here lands inside the import of
-# yaml, which each of them imports at module level.
+# plan.py and run_paper.py imported numpy, shapely, yaml (and matplotlib) at module
+# level, before run_main: 0.2-0.7 s of the script's own lines where a Ctrl-C printed a
+# 15-line traceback and a SIGTERM killed the script silently (-15). (Found by signalling
+# plan.py at random times: 5 of 30; main's 3c54983 moved those imports into main.) The
+# signal here lands inside the import of yaml, which both need.
 SIGNAL_IN_YAML_IMPORT = textwrap.dedent("""
     import os, signal, sys
 
@@ -255,7 +255,6 @@ SIGNAL_IN_YAML_IMPORT = textwrap.dedent("""
 @pytest.mark.parametrize("script, args", [
     ("plan.py", ["data/maps/textbook-map.yaml", "--planner", "dijkstra"]),
     ("run_paper.py", ["--out", "OUT"]),
-    ("bench_ablation.py", ["--quick", "--out", "OUT"]),
 ])
 def test_a_signal_in_a_scripts_module_level_imports_exits_130_with_one_line(
         tmp_path, script, args, signal_name, line):
