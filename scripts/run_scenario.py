@@ -15,8 +15,6 @@ before anything is simulated; Ctrl-C exits 130 with one line and writes nothing.
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
 from pathlib import Path
 
 from diagrams.fork_server import import_drake
@@ -74,6 +72,9 @@ def main(argv=None) -> int:
     # All the files or none: written into a hidden folder in DIR, then moved in together
     # with signals held, so Ctrl-C while they are written (seconds, for the plots) leaves
     # DIR as it was, not this run's first files beside an earlier run's others.
+    import shutil
+    import tempfile
+
     staging = Path(tempfile.mkdtemp(prefix=".writing.", dir=out))
     try:
         write_outputs(result, staging)
