@@ -142,7 +142,7 @@ SEND_INSIDE_PYDRAKE = textwrap.dedent("""
 
 
 @pytest.mark.parametrize("script, args", [
-    ("run_scenario.py", ["scenarios/paper-water.yaml"]),
+    ("run_scenario.py", ["scenarios/paper-textbook-water.yaml"]),
     ("run_paper.py", []),
     ("ablate.py", ["sweeps/paper-closed-loop.yaml"]),
     ("bench_ablation.py", ["--quick"]),
@@ -181,7 +181,7 @@ CTRL_C_AT_NUMPY = textwrap.dedent("""
     ("plan.py", ["data/maps/textbook-map.yaml", "--planner", "dijkstra"]),
     ("run_paper.py", ["--out", "OUT"]),
     ("reproduce_paper.py", ["--out", "OUT"]),
-    ("run_scenario.py", ["scenarios/paper-water.yaml", "--out", "OUT"]),
+    ("run_scenario.py", ["scenarios/paper-textbook-water.yaml", "--out", "OUT"]),
     ("ablate.py", ["sweeps/paper-closed-loop.yaml", "--out", "OUT"]),
 ])
 def test_ctrl_c_in_a_scripts_first_heavy_import_is_one_line(tmp_path, script, args):
