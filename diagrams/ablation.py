@@ -470,8 +470,6 @@ def _load_run_scenario(base: Path, overrides: dict[str, Any], seed: int):
     return validate(scenario), cached[1], key
 
 
-
-
 def local_executor(workers: int) -> concurrent.futures.ProcessPoolExecutor:
     """A process pool with workers that die with this process.
 

@@ -217,8 +217,7 @@ def run_main(main: Callable[[Sequence[str] | None], int | None], argv=None) -> N
     except BaseException as e:
         # A second Ctrl-C (or SIGTERM) is ignored from here on: it would interrupt the
         # report of the first, or of the error, with a traceback.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        _ignore_signals()
         stop = interruption(e)
         if stop is not None:
             line = " ".join(str(stop).split()) or "interrupted"

@@ -53,6 +53,9 @@ def main(argv=None) -> int:
                         help="write DIR/trajectory.gif (default) or .mp4, a top view for slides")
     args = parser.parse_args(argv)
 
+    import shutil
+    import tempfile
+
     import_drake()  # pydrake's core with signals held: see its docstring
     from diagrams.replay import start_live_view, write_views
     from diagrams.scenario import load_scenario
@@ -63,24 +66,18 @@ def main(argv=None) -> int:
         scenario.name = Path(args.scenario).stem
     out = output_folder(args.out)
     meshcat = start_live_view(scenario) if args.meshcat else None
-    try:
-        result = run(scenario=scenario, base_dir=base, meshcat=meshcat)
-    except BaseException as e:
-        if interruption(e) is None:
-            raise
-        raise KeyboardInterrupt(f"interrupted: nothing written to {out}/") from None
     # All the files or none: written into a hidden folder in DIR, then moved in together
     # with signals held, so Ctrl-C while they are written (seconds, for the plots) leaves
     # DIR as it was, not this run's first files beside an earlier run's others.
-    import shutil
-    import tempfile
-
-    staging = Path(tempfile.mkdtemp(prefix=".writing.", dir=out))
+    staging = None
     try:
+        result = run(scenario=scenario, base_dir=base, meshcat=meshcat)
+        staging = Path(tempfile.mkdtemp(prefix=".writing.", dir=out))
         write_outputs(result, staging)
         write_views(result, scenario, staging, not args.no_replay, args.animate)
     except BaseException as e:
-        shutil.rmtree(staging, ignore_errors=True)
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
         if interruption(e) is None:
             raise
         raise KeyboardInterrupt(f"interrupted: nothing written to {out}/") from None
